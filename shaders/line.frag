@@ -1,0 +1,59 @@
+#version 410 core
+// line.frag — coverage of one capsule (or of the dashes inside it), anti-aliased.
+//
+// Coverage is the linear ramp alpha = clamp(w/2 + 0.5 - d, 0, 1) of the distance d (px)
+// from the fragment centre to the inked part of the segment's axis; across a straight
+// stroke it integrates to exactly the requested width w (DESIGN.md, GPU notes). Dashes are
+// intervals of the axis, measured in pixels along the whole polyline from g_along, so the
+// pattern runs on across joins; each dash gets round caps, like SVG's round line caps.
+//
+// Inputs:   from line.geom: g_pixel, g_start, g_end (window px), g_along (px)
+// Uniforms: line_width (px), line_color (RGBA, straight alpha),
+//           dash_length, dash_gap (px; dash_length = 0 draws a solid line)
+// Output:   frag_color = (line_color.rgb, line_color.a * coverage): blend with
+//           (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), or through viewer/lines.py's StrokeCompositor.
+
+noperspective in vec2 g_pixel;
+flat in vec2 g_start;
+flat in vec2 g_end;
+flat in float g_along;
+
+uniform float line_width;
+uniform vec4 line_color;
+uniform float dash_length;
+uniform float dash_gap;
+
+out vec4 frag_color;
+
+void main() {
+    vec2 seg = g_end - g_start;
+    float len = length(seg);
+    vec2 dir = len > 1e-6 ? seg / len : vec2(1.0, 0.0);
+    vec2 rel = g_pixel - g_start;
+    float a = dot(rel, dir);                       // position along the axis, px
+    float across = abs(dir.x * rel.y - dir.y * rel.x);
+
+    // Distance along the axis from `a` to the nearest inked interval.
+    float along_distance;
+    if (dash_length > 0.0) {
+        float period = dash_length + max(dash_gap, 0.0);
+        float k = floor((g_along + clamp(a, 0.0, len)) / period);
+        along_distance = 1e30;
+        // The dash nearest to the clamped position is one of three; clip each to [0, len].
+        for (int i = -1; i <= 1; ++i) {
+            float start = (k + float(i)) * period - g_along;
+            float lo = max(start, 0.0);
+            float hi = min(start + dash_length, len);
+            if (lo <= hi) {
+                along_distance = min(along_distance, max(max(lo - a, a - hi), 0.0));
+            }
+        }
+    } else {
+        along_distance = max(max(-a, a - len), 0.0);
+    }
+
+    float distance_px = length(vec2(across, along_distance));
+    float coverage = clamp(0.5 * line_width + 0.5 - distance_px, 0.0, 1.0);
+    if (coverage <= 0.0) discard;
+    frag_color = vec4(line_color.rgb, line_color.a * coverage);
+}

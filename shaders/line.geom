@@ -1,0 +1,76 @@
+#version 410 core
+// line.geom — each line segment becomes a screen-space capsule of `line_width` pixels.
+//
+// Shared by two programs: curve.vert -> curve.tesc -> curve.tese -> line.geom -> line.frag
+// (GPU-tessellated curves, viewer/gpu.py) and line.vert -> line.geom -> line.frag (CPU
+// polylines, viewer/lines.py). A capsule per segment gives round joins and round caps for
+// free; where capsules overlap, viewer/lines.py (StrokeCompositor) keeps translucent
+// strokes from being blended twice.
+//
+// Inputs:   layout(lines); gl_Position in CLIP space; v_along[] (distance along the
+//           polyline at each end, window pixels; 0 where dashes are not used)
+// Uniforms: viewport_size (vec2, px), line_width (float, px)
+// Outputs:  one quad (4-vertex triangle strip) covering the capsule plus a 1 px margin for
+//           the anti-aliasing ramp; to line.frag the fragment's window position and the
+//           segment's end points in window pixels, and v_along at the segment start.
+// Segments crossing the near plane are clipped to it in clip space before the divide.
+
+layout(lines) in;
+layout(triangle_strip, max_vertices = 4) out;
+
+in float v_along[];
+
+uniform vec2 viewport_size;
+uniform float line_width;
+
+noperspective out vec2 g_pixel;   // this fragment's window position, px
+flat out vec2 g_start;            // segment start, window px
+flat out vec2 g_end;              // segment end, window px
+flat out float g_along;           // distance along the polyline at g_start, px
+
+vec2 to_window(vec4 clip) {
+    return (clip.xy / clip.w * 0.5 + 0.5) * viewport_size;
+}
+
+void emit(vec2 pixel, float depth_ndc) {
+    g_pixel = pixel;
+    gl_Position = vec4(pixel / viewport_size * 2.0 - 1.0, depth_ndc, 1.0);
+    EmitVertex();
+}
+
+void main() {
+    vec4 p0 = gl_in[0].gl_Position;
+    vec4 p1 = gl_in[1].gl_Position;
+    float along0 = v_along[0];
+    // Near-plane clip (z >= -w): keeps perspective segments behind the eye from flipping.
+    float d0 = p0.z + p0.w;
+    float d1 = p1.z + p1.w;
+    if (d0 < 0.0 && d1 < 0.0) return;
+    if (d0 < 0.0) {
+        float t = d0 / (d0 - d1);
+        p0 = mix(p0, p1, t);
+        along0 = mix(v_along[0], v_along[1], t);
+    } else if (d1 < 0.0) {
+        p1 = mix(p0, p1, d0 / (d0 - d1));
+    }
+
+    vec2 s = to_window(p0);
+    vec2 e = to_window(p1);
+    vec2 seg = e - s;
+    float len = length(seg);
+    // NB: a zero-length segment is a disc; control points are drawn that way.
+    vec2 dir = len > 1e-6 ? seg / len : vec2(1.0, 0.0);
+    vec2 normal = vec2(-dir.y, dir.x);
+    float reach = 0.5 * line_width + 1.0;  // half width + the 0.5 px ramp + 0.5 px margin
+    float z0 = p0.z / p0.w;
+    float z1 = p1.z / p1.w;
+
+    g_start = s;
+    g_end = e;
+    g_along = along0;
+    emit(s - reach * dir + reach * normal, z0);
+    emit(s - reach * dir - reach * normal, z0);
+    emit(e + reach * dir + reach * normal, z1);
+    emit(e + reach * dir - reach * normal, z1);
+    EndPrimitive();
+}

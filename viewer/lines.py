@@ -1,0 +1,302 @@
+"""Screen-space lines, dashes and discs for CPU-side polylines, and stroke compositing.
+
+The line stage (``shaders/line.geom`` + ``shaders/line.frag``) turns every line segment
+into an anti-aliased capsule of a width given in pixels. Two programs share it: the
+GPU-tessellated curves of :mod:`viewer.gpu`, and :class:`LineRenderer` here, which draws
+polylines computed on the CPU (control graph, convex hull, tangent handles, control
+points as zero-length segments, i.e. discs, and the CPU-sampled comparison curve).
+
+Capsules of one polyline overlap at its joins. :class:`StrokeCompositor` draws a stroke in
+two passes so that a translucent stroke is blended once per pixel: the first pass keeps
+only the largest coverage per pixel in the destination alpha (``MAX`` blending), the
+second composites the stroke colour with that coverage and resets alpha to 0. The
+framebuffer's alpha channel is therefore scratch space and must be 0 when a stroke
+starts: clear it with alpha 0 and read back RGB only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+
+import moderngl
+import numpy as np
+
+from viewer.camera import gl_matrix, project_to_pixels
+from viewer.glsl import build_program
+
+__all__ = ["LineRenderer", "StrokeCompositor", "polyline_along", "line_program"]
+
+RGBA = tuple[float, float, float, float]
+
+
+def line_program(ctx: moderngl.Context) -> moderngl.Program:
+    """Link ``line.vert -> line.geom -> line.frag``, the program for CPU polylines.
+
+    Examples
+    --------
+    >>> program = line_program(ctx)            # doctest: +SKIP
+    >>> sorted(name for name in program)       # doctest: +SKIP
+    ['dash_gap', 'dash_length', 'in_along', 'in_position', 'line_color', ...]
+    """
+    return build_program(ctx, vertex="line.vert", geometry="line.geom", fragment="line.frag")
+
+
+def polyline_along(pixels: np.ndarray) -> np.ndarray:
+    """Cumulative distance along a polyline, in the units of ``pixels``.
+
+    Parameters
+    ----------
+    pixels : (n, 2) array
+        The polyline's vertices projected to window pixels.
+
+    Returns
+    -------
+    (n,) float64
+        0 at the first vertex, then the running sum of segment lengths: what
+        ``line.geom`` expects in ``v_along`` so that dashes run on across joins.
+
+    Examples
+    --------
+    >>> polyline_along(np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 10.0]]))
+    array([ 0.,  5., 11.])
+    """
+    pts = np.asarray(pixels, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"pixels: expected shape (n, 2), got {pts.shape}")
+    steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    # NB: vertices behind a perspective eye project to non-finite pixels; they contribute
+    # nothing rather than poisoning the rest of the pattern.
+    steps = np.where(np.isfinite(steps), steps, 0.0)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+class StrokeCompositor:
+    """Blend each stroke once per pixel, however many of its capsules overlap there.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        The context whose currently bound framebuffer is drawn into. That framebuffer
+        needs an alpha channel holding 0 (see the module docstring).
+
+    Examples
+    --------
+    >>> compositor = StrokeCompositor(ctx)                          # doctest: +SKIP
+    >>> with compositor.stroke((0.1, 0.4, 0.7, 1.0)):               # doctest: +SKIP
+    ...     lines.polyline(points, mvp=mvp, viewport_size=(800, 600), width=3.0)
+    """
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._program = build_program(
+            ctx, vertex="stroke_resolve.vert", fragment="stroke_resolve.frag")
+        self._vao = ctx.vertex_array(self._program, [])
+
+    @contextmanager
+    def stroke(self, color: Sequence[float], *, depth_test: bool = False) -> Iterator[None]:
+        """Draw the body of the ``with`` block as one stroke of ``color`` (RGB or RGBA, 0..1).
+
+        Draws inside the block must come from the line stage and use the same colour: their
+        fragment alpha, coverage × ``line_color.a``, sets the opacity; ``color``'s RGB is
+        what the resolve pass paints. With ``depth_test`` the coverage pass is depth
+        tested and writes depth (3D scenes).
+        """
+        rgba = _rgba(color)
+        ctx, fbo = self.ctx, self.ctx.fbo
+        fbo.color_mask = (False, False, False, True)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_equation = moderngl.MAX
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        if depth_test:
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<="
+        else:
+            ctx.disable(moderngl.DEPTH_TEST)
+        try:
+            yield
+        finally:
+            fbo.color_mask = (True, True, True, True)
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = (moderngl.DST_ALPHA, moderngl.ONE_MINUS_DST_ALPHA,
+                              moderngl.ZERO, moderngl.ZERO)
+            self._program["stroke_color"].value = rgba[:3]
+            self._vao.render(moderngl.TRIANGLES, vertices=3)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+
+    def release(self) -> None:
+        """Free the GL objects."""
+        self._vao.release()
+        self._program.release()
+
+
+def _rgba(color: Sequence[float]) -> RGBA:
+    values = tuple(float(c) for c in color)
+    if len(values) == 3:
+        values = (*values, 1.0)
+    if len(values) != 4 or not all(0.0 <= c <= 1.0 for c in values):
+        raise ValueError(f"color: expected 3 or 4 numbers in [0, 1], got {color!r}")
+    return values  # type: ignore[return-value]
+
+
+class LineRenderer:
+    """Draw CPU-side polylines, segments and discs through the shared line stage.
+
+    Positions are scene coordinates, (n, 2) or (n, 3); widths, dash lengths and disc
+    diameters are in pixels. The methods only draw: blending is the caller's
+    (:class:`StrokeCompositor`, or plain ``SRC_ALPHA, ONE_MINUS_SRC_ALPHA``).
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+
+    Examples
+    --------
+    >>> lines = LineRenderer(ctx)                                   # doctest: +SKIP
+    >>> lines.polyline(np.array([[0, 0], [100, 50]]), mvp=mvp, viewport_size=(200, 100),
+    ...                color=(0, 0, 0, 1), width=2.0, dash=(6.0, 4.0))   # doctest: +SKIP
+    >>> lines.release()                                             # doctest: +SKIP
+    """
+
+    _VERTEX_BYTES = 16  # vec3 position + float along, float32
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.program = line_program(ctx)
+        self._capacity = 0
+        self._buffer: moderngl.Buffer | None = None
+        self._vao: moderngl.VertexArray | None = None
+        self._reserve(256)
+
+    def _reserve(self, vertices: int) -> None:
+        if vertices <= self._capacity:
+            return
+        capacity = max(vertices, 2 * self._capacity)
+        if self._vao is not None:
+            self._vao.release()
+        if self._buffer is not None:
+            self._buffer.release()
+        self._buffer = self.ctx.buffer(reserve=capacity * self._VERTEX_BYTES, dynamic=True)
+        self._vao = self.ctx.vertex_array(
+            self.program, [(self._buffer, "3f 1f", "in_position", "in_along")])
+        self._capacity = capacity
+
+    def _draw(
+        self,
+        positions: np.ndarray,
+        along: np.ndarray,
+        mode: int,
+        *,
+        mvp: np.ndarray,
+        viewport_size: Sequence[int],
+        color: Sequence[float],
+        width: float,
+        dash: tuple[float, float] | None,
+    ) -> None:
+        if not np.isfinite(width) or width <= 0:
+            raise ValueError(f"width: expected a positive number of pixels, got {width!r}")
+        dash_length, dash_gap = (0.0, 0.0) if dash is None else (float(d) for d in dash)
+        if dash is not None and not (dash_length > 0 and dash_gap >= 0):
+            raise ValueError(f"dash: expected (length > 0, gap >= 0) in pixels, got {dash!r}")
+        count = len(positions)
+        if count == 0:
+            return
+        vertices = np.zeros((count, 4), dtype=np.float32)
+        vertices[:, : positions.shape[1]] = positions
+        vertices[:, 3] = along
+        self._reserve(count)
+        self._buffer.write(vertices.tobytes())
+        program = self.program
+        program["mvp"].write(gl_matrix(mvp))
+        program["viewport_size"].value = tuple(float(v) for v in viewport_size)
+        program["line_width"].value = float(width)
+        program["line_color"].value = _rgba(color)
+        program["dash_length"].value = dash_length
+        program["dash_gap"].value = dash_gap
+        self._vao.render(mode, vertices=count)
+
+    def polyline(
+        self,
+        points: np.ndarray,
+        *,
+        mvp: np.ndarray,
+        viewport_size: Sequence[int],
+        color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+        width: float = 1.0,
+        closed: bool = False,
+        dash: tuple[float, float] | None = None,
+    ) -> None:
+        """Draw one polyline through ``points`` (n, dim), closed back to the start if asked.
+
+        ``dash = (length, gap)`` in pixels, continuous along the whole polyline.
+        """
+        pts = _positions(points, "points")
+        if closed and len(pts) > 2:
+            pts = np.concatenate([pts, pts[:1]])
+        if len(pts) < 2:
+            return
+        along = (polyline_along(project_to_pixels(pts, mvp, viewport_size)[0])
+                 if dash is not None else np.zeros(len(pts)))
+        self._draw(pts, along, moderngl.LINE_STRIP, mvp=mvp, viewport_size=viewport_size,
+                   color=color, width=width, dash=dash)
+
+    def segments(
+        self,
+        starts: np.ndarray,
+        ends: np.ndarray,
+        *,
+        mvp: np.ndarray,
+        viewport_size: Sequence[int],
+        color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+        width: float = 1.0,
+        dash: tuple[float, float] | None = None,
+    ) -> None:
+        """Draw independent segments ``starts[i] -> ends[i]`` (each (n, dim)); dashes restart
+        at every segment's start."""
+        a, b = _positions(starts, "starts"), _positions(ends, "ends")
+        if a.shape != b.shape:
+            raise ValueError(f"ends: shape {b.shape} differs from starts' {a.shape}")
+        pts = np.stack([a, b], axis=1).reshape(-1, a.shape[1])
+        along = np.zeros(len(pts))
+        if dash is not None:
+            pixels = project_to_pixels(pts, mvp, viewport_size)[0].reshape(-1, 2, 2)
+            along[1::2] = np.linalg.norm(pixels[:, 1] - pixels[:, 0], axis=1)
+        self._draw(pts, along, moderngl.LINES, mvp=mvp, viewport_size=viewport_size,
+                   color=color, width=width, dash=dash)
+
+    def discs(
+        self,
+        centers: np.ndarray,
+        *,
+        mvp: np.ndarray,
+        viewport_size: Sequence[int],
+        color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+        diameter: float = 8.0,
+    ) -> None:
+        """Draw an anti-aliased disc of ``diameter`` pixels at each of ``centers`` (n, dim).
+
+        A disc is a zero-length capsule: the same line stage draws it.
+        """
+        pts = np.repeat(_positions(centers, "centers"), 2, axis=0)
+        self._draw(pts, np.zeros(len(pts)), moderngl.LINES, mvp=mvp,
+                   viewport_size=viewport_size, color=color, width=diameter, dash=None)
+
+    def release(self) -> None:
+        """Free the GL objects."""
+        for obj in (self._vao, self._buffer, self.program):
+            if obj is not None:
+                obj.release()
+        self._vao = self._buffer = None
+        self._capacity = 0
+
+
+def _positions(points: np.ndarray, name: str) -> np.ndarray:
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ValueError(f"{name}: expected shape (n, 2) or (n, 3), got {pts.shape}")
+    bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
+    if len(bad):
+        raise ValueError(f"{name}[{bad[0]}]: not finite: {pts[bad[0]].tolist()!r}")
+    return pts
+
