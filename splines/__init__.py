@@ -1,0 +1,59 @@
+"""splines — the numpy (float64) reference of splineview's cubic curves.
+
+Every kind is the matrix form ``P(u) = U · M · G`` per segment: ``basis`` is ``M``,
+``geometry()`` is ``G``; see :mod:`splines.basis` for the matrices.
+
+Examples
+--------
+>>> import splines as sp
+>>> c = sp.CatmullRomSpline([[0, 0], [1, 2], [3, 2], [4, 0]])
+>>> c.segments, c.sample(per_segment=8).shape
+(3, (25, 2))
+"""
+
+from .analysis import Joint, convex_hull
+from .basis import (
+    BEZIER,
+    BSPLINE,
+    HERMITE,
+    POWER_TO_BEZIER,
+    basis_for_kind,
+    blending_functions,
+    cardinal_matrix,
+    kochanek_bartels_matrix,
+    monomial,
+)
+from .curve import Curve
+from .kinds import (
+    KINDS,
+    BezierSpline,
+    BSpline,
+    CardinalSpline,
+    CatmullRomSpline,
+    HermiteSpline,
+    KochanekBartelsSpline,
+    NaturalCubicSpline,
+)
+
+__all__ = [
+    "BEZIER",
+    "BSPLINE",
+    "HERMITE",
+    "KINDS",
+    "POWER_TO_BEZIER",
+    "BSpline",
+    "BezierSpline",
+    "CardinalSpline",
+    "CatmullRomSpline",
+    "Curve",
+    "HermiteSpline",
+    "Joint",
+    "KochanekBartelsSpline",
+    "NaturalCubicSpline",
+    "basis_for_kind",
+    "blending_functions",
+    "cardinal_matrix",
+    "convex_hull",
+    "kochanek_bartels_matrix",
+    "monomial",
+]

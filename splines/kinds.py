@@ -1,0 +1,644 @@
+"""The seven cubic kinds.
+
+Interpolating kinds pass through every key: natural cubic (C², one global tridiagonal
+solve), Hermite (given tangents), cardinal (tension ``t``), Catmull-Rom (uniform,
+centripetal or chordal) and Kochanek-Bartels (tension, bias, continuity per key).
+Approximating kinds follow a control polygon: piecewise cubic Bezier and the uniform
+cubic B-spline.
+
+End conditions of open curves, for every kind that needs end tangents:
+
+- ``ends="natural"`` (default): zero second derivative at the first and last key, as the
+  ``splines`` package does. For Hermite-form kinds the end tangent is
+  ``D₀ = (3 (p₁ − p₀) − D₁⁻) / 2`` from the neighbouring key's incoming tangent.
+- ``ends="clamped"`` with ``start_tangent=`` and ``end_tangent=`` (per unit of ``t``).
+- ``closed=True``: periodic, with a segment from the last key back to the first.
+
+Tension conventions: our ``tension`` is the textbook's (Hearn & Baker, Kochanek &
+Bartels, the ``splines`` package, Processing's ``curveTightness``): ``t = 0`` is
+Catmull-Rom, ``t = 1`` gives zero tangents, ``t < 0`` loosens. three.js's
+``CatmullRomCurve3.tension`` τ (default 0.5 = Catmull-Rom) multiplies the chord
+``p_k+1 − p_k-1`` directly, so it is our ``s``: ``τ = s = (1 − t) / 2``, ``t = 1 − 2τ``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _validate
+from .basis import BEZIER, BSPLINE, HERMITE, cardinal_matrix, kochanek_bartels_tangent_weights
+from .curve import Curve
+from .solvers import natural_spline_tangents
+
+_ENDS = ("natural", "clamped")
+
+
+def _sliding_patches(count: int, closed: bool, segments: int) -> np.ndarray:
+    """Windows ``k-1 .. k+2`` over ``count`` keys: wrapped when closed, clamped when open."""
+    start = np.arange(segments)[:, None] + np.arange(-1, 3)[None, :]
+    if closed:
+        return start % count
+    return np.clip(start, 0, count - 1)
+
+
+def _end_tangent_arguments(
+    points: np.ndarray, closed: bool, ends: str, start_tangent, end_tangent
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Validated clamped end tangents, or ``(None, None)`` for natural ends / closed curves."""
+    _validate.choice(ends, _ENDS, "ends")
+    if ends == "natural":
+        if start_tangent is not None or end_tangent is not None:
+            raise ValueError('start_tangent/end_tangent: only used with ends="clamped"')
+        return None, None
+    if closed:
+        raise ValueError('ends: a closed curve has no ends; use ends="natural" (the default)')
+    if start_tangent is None or end_tangent is None:
+        raise ValueError('ends="clamped" needs both start_tangent= and end_tangent=')
+    dim = points.shape[1]
+    return (
+        _validate.vector(start_tangent, dim, "start_tangent"),
+        _validate.vector(end_tangent, dim, "end_tangent"),
+    )
+
+
+def _set_open_end_tangents(
+    points: np.ndarray,
+    incoming: np.ndarray,
+    outgoing: np.ndarray,
+    start_tangent: np.ndarray | None,
+    end_tangent: np.ndarray | None,
+) -> None:
+    """Fill the end tangents of an open curve in place (natural or clamped ends).
+
+    Natural: ``P''(0) = 0`` on the first segment gives ``D₀ = (3 (p₁ − p₀) − D₁⁻) / 2`` and
+    likewise at the end. With two keys both ends are natural at once: ``D₀ = D₁ = p₁ − p₀``.
+    """
+    if start_tangent is not None:
+        outgoing[0] = start_tangent
+        incoming[-1] = end_tangent
+    elif len(points) == 2:
+        outgoing[0] = incoming[-1] = points[1] - points[0]
+    else:
+        outgoing[0] = (3.0 * (points[1] - points[0]) - incoming[1]) / 2.0
+        incoming[-1] = (3.0 * (points[-1] - points[-2]) - outgoing[-2]) / 2.0
+    # An open curve never uses the incoming tangent of its first key nor the outgoing one
+    # of its last; repeat the used one so displays and exports have something sensible.
+    incoming[0] = outgoing[0]
+    outgoing[-1] = incoming[-1]
+
+
+class _HermiteForm(Curve):
+    """Kinds evaluated as Hermite segments ``[p_k, p_k+1, D⁺_k, D⁻_k+1]`` with ``M_H``."""
+
+    def __init__(self, points, closed, incoming, outgoing, explicit):
+        super().__init__(points, closed)
+        for array in (incoming, outgoing, explicit):
+            array.setflags(write=False)
+        self._tangents_in = incoming
+        self._tangents_out = outgoing
+        self._explicit = explicit
+
+    @property
+    def basis(self) -> np.ndarray:
+        return HERMITE.copy()
+
+    @property
+    def tangents_in(self) -> np.ndarray:
+        """Incoming tangent at each key, ``(n, dim)``: segment k ends with ``tangents_in[k+1]``."""
+        return self._tangents_in
+
+    @property
+    def tangents_out(self) -> np.ndarray:
+        """Outgoing tangent at each key, ``(n, dim)``: segment k starts with ``tangents_out[k]``."""
+        return self._tangents_out
+
+    @property
+    def explicit_tangents(self) -> np.ndarray:
+        """(n,) bool: keys whose tangents a GPU takes as given rather than by the kind's rule."""
+        return self._explicit
+
+    def patch_indices(self) -> np.ndarray:
+        n = len(self._points)
+        return _sliding_patches(n, self._closed, n if self._closed else n - 1)
+
+    def _geometry(self) -> np.ndarray:
+        p, d_in, d_out = self._points, self._tangents_in, self._tangents_out
+        n = len(p)
+        segments = n if self._closed else n - 1
+        end = np.arange(1, segments + 1) % n
+        geometry = np.empty((segments, 4, self.dim))
+        geometry[:, 0] = p[:segments]
+        geometry[:, 1] = p[end]
+        geometry[:, 2] = d_out[:segments]
+        geometry[:, 3] = d_in[end]
+        return geometry
+
+
+class NaturalCubicSpline(_HermiteForm):
+    """The C² interpolating cubic spline through ``points`` (one segment per unit of ``t``).
+
+    Its tangents come from one O(n) tridiagonal solve (:mod:`splines.solvers`); every
+    segment is then a Hermite segment. It matches
+    ``scipy.interpolate.CubicSpline(np.arange(n), points, bc_type=...)``.
+
+    Parameters
+    ----------
+    points : (n, dim) array_like, n ≥ 2 (≥ 3 when closed), dim 2 or 3
+    closed : bool
+        Periodic spline through the keys and back to the first.
+    ends : {"natural", "clamped"}
+        Zero second derivative at the ends, or the given ``start_tangent``/``end_tangent``.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.NaturalCubicSpline([[0, 0], [1, 1], [2, 0], [3, 1]])
+    >>> c.segments, c.evaluate(2.0)
+    (3, array([2., 0.]))
+    """
+
+    kind = "natural"
+
+    def __init__(
+        self,
+        points: ArrayLike,
+        closed: bool = False,
+        ends: str = "natural",
+        start_tangent: ArrayLike | None = None,
+        end_tangent: ArrayLike | None = None,
+    ) -> None:
+        points = _validate.points(points, minimum=3 if closed else 2)
+        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+        tangents = natural_spline_tangents(
+            points, closed=closed, start_tangent=start, end_tangent=end
+        )
+        self.ends = ends
+        super().__init__(
+            points, closed, tangents, tangents, np.ones(len(points), dtype=bool)
+        )
+
+
+class HermiteSpline(_HermiteForm):
+    """Hermite interpolation: a cubic between each pair of keys with the given tangents.
+
+    Parameters
+    ----------
+    points : (n, dim) array_like
+    tangents : (n, dim) array_like, optional
+        One tangent per key (per unit of ``t``), used on both sides of the key.
+    tangents_in, tangents_out : (n, dim) array_like, optional
+        Separate incoming and outgoing tangents instead (a corner when they differ).
+    closed : bool
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.HermiteSpline([[0, 0], [1, 0]], [[0, 1], [0, -1]])
+    >>> c.evaluate(0.5)
+    array([0.5 , 0.25])
+    """
+
+    kind = "hermite"
+
+    def __init__(
+        self,
+        points: ArrayLike,
+        tangents: ArrayLike | None = None,
+        *,
+        tangents_in: ArrayLike | None = None,
+        tangents_out: ArrayLike | None = None,
+        closed: bool = False,
+        ends: str = "natural",
+    ) -> None:
+        points = _validate.points(points, minimum=3 if closed else 2)
+        if ends != "natural":
+            raise ValueError("ends: a Hermite spline's end tangents are given with the tangents")
+        if tangents is not None:
+            if tangents_in is not None or tangents_out is not None:
+                raise ValueError("give either tangents= or tangents_in=/tangents_out=, not both")
+            incoming = outgoing = _validate.vectors_like(tangents, points, "tangents")
+        elif tangents_in is not None and tangents_out is not None:
+            incoming = _validate.vectors_like(tangents_in, points, "tangents_in")
+            outgoing = _validate.vectors_like(tangents_out, points, "tangents_out")
+        else:
+            raise ValueError(
+                "a Hermite spline needs tangents= or both tangents_in= and tangents_out="
+            )
+        super().__init__(
+            points, closed, incoming.copy(), outgoing.copy(), np.ones(len(points), dtype=bool)
+        )
+
+
+class KochanekBartelsSpline(_HermiteForm):
+    """Kochanek-Bartels (TCB) spline: tension, bias and continuity, scalars or one per key.
+
+    Tangents follow Kochanek & Bartels (1984), as the ``splines`` package does (some
+    textbook transcriptions swap the continuity factors). At key k with chords
+    ``d⁻ = p_k − p_k-1`` and ``d⁺ = p_k+1 − p_k``::
+
+        outgoing D⁺_k = (1−t)(1+b)(1+c)/2 · d⁻ + (1−t)(1−b)(1−c)/2 · d⁺
+        incoming D⁻_k = (1−t)(1+b)(1−c)/2 · d⁻ + (1−t)(1−b)(1+c)/2 · d⁺
+
+    ``t = b = c = 0`` is Catmull-Rom; ``c = −1`` makes the segments straight; ``c ≠ 0``
+    breaks tangent continuity (C0 joints). At the ends of an open curve the end
+    conditions decide the tangent, so the end keys' own parameters have no effect.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.KochanekBartelsSpline([[0, 0], [1, 1], [2, 0]], continuity=-1)
+    >>> c.evaluate(0.5)
+    array([0.5, 0.5])
+    """
+
+    kind = "kochanek-bartels"
+
+    def __init__(
+        self,
+        points: ArrayLike,
+        tension: ArrayLike = 0.0,
+        bias: ArrayLike = 0.0,
+        continuity: ArrayLike = 0.0,
+        closed: bool = False,
+        ends: str = "natural",
+        start_tangent: ArrayLike | None = None,
+        end_tangent: ArrayLike | None = None,
+    ) -> None:
+        points = _validate.points(points, minimum=3 if closed else 2)
+        n = len(points)
+        #: Per-key parameters, (n,) each. NB: ``continuity`` is taken by the continuity
+        #: report, so the parameter is ``continuity_parameter``; ``tcb`` holds all three.
+        self.tension = _validate.per_key(tension, n, "tension")
+        self.bias = _validate.per_key(bias, n, "bias")
+        self.continuity_parameter = _validate.per_key(continuity, n, "continuity")
+        self.tcb = np.stack([self.tension, self.bias, self.continuity_parameter], axis=1)
+        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+        self.ends = ends
+        out_prev, out_next, in_prev, in_next = (
+            w[:, None]
+            for w in kochanek_bartels_tangent_weights(
+                self.tension, self.bias, self.continuity_parameter
+            )
+        )
+        previous = points - np.roll(points, 1, axis=0)  # d⁻ at each key (wraps)
+        following = np.roll(previous, -1, axis=0)  # d⁺ at each key
+        outgoing = out_prev * previous + out_next * following
+        incoming = in_prev * previous + in_next * following
+        explicit = np.zeros(n, dtype=bool)
+        if not closed:
+            _set_open_end_tangents(points, incoming, outgoing, start, end)
+            explicit[[0, -1]] = True
+        super().__init__(points, closed, incoming, outgoing, explicit)
+
+
+class CatmullRomSpline(Curve):
+    """Catmull-Rom spline, uniform (α = 0), centripetal (α = 0.5) or chordal (α = 1).
+
+    With α ≠ 0 the knots are spaced by ``|p_k+1 − p_k|^α`` and each segment is
+    reparameterized to one unit of ``t``: the tangents at key k are those of the
+    non-uniform spline, scaled by the knot interval of the segment they belong to, so
+    ``tangents_in`` and ``tangents_out`` differ (the curve is C1 in its knot parameter,
+    G1 in ``t``). With α = 0 this is the cardinal spline with ``t = 0``: ``basis`` is
+    ``M_C(1/2)`` and the geometry four consecutive keys.
+
+    Consecutive keys must be distinct when α ≠ 0 (their knot interval would be zero).
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.CatmullRomSpline([[0, 0], [1, 1], [3, 1], [4, 0]], alpha=0.5)
+    >>> c.evaluate(1.0)
+    array([1., 1.])
+    """
+
+    kind = "catmull-rom"
+
+    def __init__(
+        self,
+        points: ArrayLike,
+        alpha: float = 0.0,
+        closed: bool = False,
+        ends: str = "natural",
+        start_tangent: ArrayLike | None = None,
+        end_tangent: ArrayLike | None = None,
+    ) -> None:
+        points = _validate.points(points, minimum=3 if closed else 2)
+        self.alpha = _validate.scalar(alpha, "alpha")
+        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+        self.ends = ends
+        super().__init__(points, closed)
+        if self.alpha == 0.0:
+            self._cardinal = _CardinalForm(points, closed, 0.5, start, end)
+            incoming, outgoing = self._cardinal.tangents()
+            explicit = np.zeros(len(points), dtype=bool)
+        else:
+            self._cardinal = None
+            incoming, outgoing = _nonuniform_catmull_rom_tangents(points, closed, self.alpha)
+            explicit = np.zeros(len(points), dtype=bool)
+            if not closed:
+                _set_open_end_tangents(points, incoming, outgoing, start, end)
+                explicit[[0, -1]] = True
+        self._hermite = _HermiteForm(points, closed, incoming, outgoing, explicit)
+
+    @property
+    def tangents_in(self) -> np.ndarray:
+        return self._hermite.tangents_in
+
+    @property
+    def tangents_out(self) -> np.ndarray:
+        return self._hermite.tangents_out
+
+    @property
+    def explicit_tangents(self) -> np.ndarray:
+        return self._hermite.explicit_tangents
+
+    @property
+    def basis(self) -> np.ndarray:
+        return cardinal_matrix(0.5) if self._cardinal else HERMITE.copy()
+
+    @property
+    def key_points(self) -> np.ndarray:
+        return self._cardinal.key_points if self._cardinal else self._points
+
+    @property
+    def key_offset(self) -> int:
+        return self._cardinal.key_offset if self._cardinal else 0
+
+    def patch_indices(self) -> np.ndarray:
+        return self._cardinal.patch_indices() if self._cardinal else self._hermite.patch_indices()
+
+    def _geometry(self) -> np.ndarray:
+        return self._cardinal.geometry() if self._cardinal else self._hermite.geometry()
+
+
+def _nonuniform_catmull_rom_tangents(
+    points: np.ndarray, closed: bool, alpha: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Tangents of the non-uniform Catmull-Rom spline, each in its own segment's unit ``t``.
+
+    With knot intervals ``Δ_k = |p_k+1 − p_k|^α``, the derivative with respect to the
+    knot parameter at key k is (Barry-Goldman / Yuksel et al.)::
+
+        v_k = (p_k − p_k-1)/Δ_k-1 − (p_k+1 − p_k-1)/(Δ_k-1 + Δ_k) + (p_k+1 − p_k)/Δ_k
+
+    and segment k, mapped to one unit of ``t``, starts with ``Δ_k v_k`` and ends with
+    ``Δ_k v_k+1``. Open curves' end tangents are set by the end conditions afterwards.
+    """
+    chords = np.roll(points, -1, axis=0) - points  # chord k: p_k → p_k+1 (last one wraps)
+    lengths = np.linalg.norm(chords, axis=1)
+    used = len(points) if closed else len(points) - 1
+    coincident = np.flatnonzero(lengths[:used] == 0.0)
+    if coincident.size:
+        k = int(coincident[0])
+        raise ValueError(
+            f"points[{k}] and points[{(k + 1) % len(points)}] coincide: centripetal and chordal "
+            "Catmull-Rom (alpha != 0) need distinct consecutive points"
+        )
+    intervals = lengths**alpha
+    if not closed:
+        intervals[-1] = 1.0  # the wrap chord of an open curve is never used
+    previous_chord = np.roll(chords, 1, axis=0)
+    previous_interval = np.roll(intervals, 1)
+    velocity = (
+        previous_chord / previous_interval[:, None]
+        - (chords + previous_chord) / (previous_interval + intervals)[:, None]
+        + chords / intervals[:, None]
+    )
+    outgoing = intervals[:, None] * velocity
+    incoming = previous_interval[:, None] * velocity
+    return incoming, outgoing
+
+
+class _CardinalForm:
+    """Keys with one phantom point before and after (open curves) for the ``M_C(s)`` form.
+
+    The phantom points are placed so that ``s (p₁ − p₋₁)`` is the end tangent the end
+    condition asks for: ``p₋₁ = p₁ − D₀ / s``. NB: with ``s = 0`` (tension 1) the cardinal
+    matrix ignores the outer points, so every tangent is zero, the ends' too.
+    """
+
+    def __init__(self, points, closed, s, start_tangent, end_tangent):
+        self.points, self.closed, self.s = points, closed, s
+        n = len(points)
+        if closed:
+            self.key_points = points
+            self.key_offset = 0
+            return
+        if s == 0.0 and start_tangent is not None:
+            raise ValueError(
+                'tension: with tension 1 every cardinal tangent is zero, so ends="clamped" '
+                "cannot be met; use another tension or natural ends"
+            )
+        incoming = np.zeros_like(points)
+        outgoing = np.zeros_like(points)
+        if n > 2:
+            inner = s * (points[2:] - points[:-2])
+            incoming[1:-1] = outgoing[1:-1] = inner
+        _set_open_end_tangents(points, incoming, outgoing, start_tangent, end_tangent)
+        keys = np.empty((n + 2, points.shape[1]))
+        keys[1:-1] = points
+        if s == 0.0:
+            keys[0] = 2.0 * points[0] - points[1]
+            keys[-1] = 2.0 * points[-1] - points[-2]
+        else:
+            keys[0] = points[1] - outgoing[0] / s
+            keys[-1] = points[-2] + incoming[-1] / s
+        keys.setflags(write=False)
+        self.key_points = keys
+        self.key_offset = 1
+
+    def patch_indices(self) -> np.ndarray:
+        n = len(self.points)
+        if self.closed:
+            return _sliding_patches(n, True, n)
+        return np.arange(n - 1)[:, None] + np.arange(4)[None, :]
+
+    def geometry(self) -> np.ndarray:
+        return self.key_points[self.patch_indices()]
+
+    def tangents(self) -> tuple[np.ndarray, np.ndarray]:
+        """(incoming, outgoing) tangents at the user's keys, as the cardinal matrix makes them."""
+        keys = self.key_points
+        if self.closed:
+            tangents = self.s * (np.roll(keys, -1, axis=0) - np.roll(keys, 1, axis=0))
+        else:
+            tangents = self.s * (keys[2:] - keys[:-2])
+        return tangents, tangents.copy()
+
+
+class CardinalSpline(Curve):
+    """Cardinal spline with tension ``t``: tangents ``s (p_k+1 − p_k-1)``, ``s = (1 − t)/2``.
+
+    Evaluated in the textbook's matrix form ``U · M_C(s) · [p_k-1, p_k, p_k+1, p_k+2]``.
+    ``t = 0`` is Catmull-Rom, larger ``t`` tightens the curve (``t = 1``: zero tangents,
+    including at the ends), negative ``t`` loosens it. Open curves get a phantom key
+    before the first and after the last one that yields the end condition's tangent.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.CardinalSpline([[0, 0], [1, 1], [2, 0]], tension=0.5)
+    >>> c.basis[2]
+    array([-0.25,  0.  ,  0.25,  0.  ])
+    """
+
+    kind = "cardinal"
+
+    def __init__(
+        self,
+        points: ArrayLike,
+        tension: float = 0.0,
+        closed: bool = False,
+        ends: str = "natural",
+        start_tangent: ArrayLike | None = None,
+        end_tangent: ArrayLike | None = None,
+    ) -> None:
+        points = _validate.points(points, minimum=3 if closed else 2)
+        self.tension = _validate.scalar(tension, "tension")
+        self.s = (1.0 - self.tension) / 2.0
+        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+        self.ends = ends
+        super().__init__(points, closed)
+        self._form = _CardinalForm(points, closed, self.s, start, end)
+
+    @property
+    def basis(self) -> np.ndarray:
+        return cardinal_matrix(self.s)
+
+    @property
+    def key_points(self) -> np.ndarray:
+        return self._form.key_points
+
+    @property
+    def key_offset(self) -> int:
+        return self._form.key_offset
+
+    def patch_indices(self) -> np.ndarray:
+        return self._form.patch_indices()
+
+    @property
+    def tangents_in(self) -> np.ndarray:
+        return self._form.tangents()[0]
+
+    @property
+    def tangents_out(self) -> np.ndarray:
+        return self._form.tangents()[1]
+
+
+class BezierSpline(Curve):
+    """Piecewise cubic Bezier curve over ``3k + 1`` control points (``3k`` when closed).
+
+    Segment j uses points ``3j .. 3j+3``; consecutive segments share their end point. A
+    closed curve's last segment ends at ``points[0]``.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.BezierSpline([[0, 0], [0, 1], [1, 1], [1, 0]])
+    >>> c.evaluate(0.5)
+    array([0.5 , 0.75])
+    """
+
+    kind = "bezier"
+    interpolating = False
+
+    def __init__(self, points: ArrayLike, closed: bool = False, ends: str = "natural") -> None:
+        points = _validate.points(points, minimum=3 if closed else 4)
+        if ends != "natural":
+            raise ValueError("ends: a Bezier spline's ends are its first and last control points")
+        n = len(points)
+        if closed and n % 3 != 0:
+            raise ValueError(
+                f"points: a closed Bezier spline needs 3k control points, got {n}"
+                f" (the nearest are {n - n % 3 or 3} and {n - n % 3 + 3})"
+            )
+        if not closed and n % 3 != 1:
+            low = n - (n - 1) % 3
+            raise ValueError(
+                f"points: a Bezier spline needs 3k+1 control points, got {n}"
+                f" (the nearest are {max(low, 4)} and {low + 3})"
+            )
+        super().__init__(points, closed)
+
+    @property
+    def basis(self) -> np.ndarray:
+        return BEZIER.copy()
+
+    def patch_indices(self) -> np.ndarray:
+        n = len(self._points)
+        segments = n // 3
+        return (3 * np.arange(segments)[:, None] + np.arange(4)[None, :]) % n
+
+
+class BSpline(Curve):
+    """Uniform cubic B-spline (C² everywhere, approximating).
+
+    Parameters
+    ----------
+    points : (n, dim) array_like
+    closed : bool
+        Periodic: n segments over n ≥ 3 points.
+    ends : {"natural", "open"}
+        ``"natural"`` (default) adds a phantom point ``2 p₀ − p₁`` before the first and
+        likewise after the last, so the curve starts at ``points[0]`` and ends at
+        ``points[-1]`` with zero second derivative there (n − 1 segments, n ≥ 2).
+        ``"open"`` is the plain uniform B-spline: n − 3 segments, n ≥ 4, starting near
+        ``(p₀ + 4 p₁ + p₂) / 6``. Clamped tangents cannot be had without moving the end.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> c = sp.BSpline([[0, 0], [1, 2], [3, 2], [4, 0]])
+    >>> c.evaluate(0.0)
+    array([0., 0.])
+    """
+
+    kind = "b-spline"
+    interpolating = False
+
+    def __init__(self, points: ArrayLike, closed: bool = False, ends: str = "natural") -> None:
+        _validate.choice(ends, ("natural", "open"), "ends")
+        minimum = 3 if closed else (2 if ends == "natural" else 4)
+        points = _validate.points(points, minimum=minimum)
+        self.ends = ends
+        super().__init__(points, closed)
+        if closed or ends == "open":
+            self._keys, self._offset = points, 0
+        else:
+            # Reflected phantoms: P(0) = (p₋₁ + 4 p₀ + p₁)/6 = p₀ and P''(0) = 0.
+            before = 2.0 * points[:1] - points[1:2]
+            after = 2.0 * points[-1:] - points[-2:-1]
+            keys = np.vstack([before, points, after])
+            keys.setflags(write=False)
+            self._keys, self._offset = keys, 1
+
+    @property
+    def basis(self) -> np.ndarray:
+        return BSPLINE.copy()
+
+    @property
+    def key_points(self) -> np.ndarray:
+        return self._keys
+
+    @property
+    def key_offset(self) -> int:
+        return self._offset
+
+    def patch_indices(self) -> np.ndarray:
+        m = len(self._keys)
+        if self._closed:
+            return _sliding_patches(m, True, m)
+        return np.arange(m - 3)[:, None] + np.arange(4)[None, :]
+
+
+#: Kind names (as in scene files and on the command line) → classes.
+KINDS: dict[str, type[Curve]] = {
+    "natural": NaturalCubicSpline,
+    "hermite": HermiteSpline,
+    "cardinal": CardinalSpline,
+    "catmull-rom": CatmullRomSpline,
+    "kochanek-bartels": KochanekBartelsSpline,
+    "bezier": BezierSpline,
+    "b-spline": BSpline,
+}
