@@ -2,7 +2,7 @@
 // curve.tesc (which assembles G and picks the level) and curve.tese (which evaluates).
 //
 // Mirrors splines/basis.py: HERMITE, BEZIER, BSPLINE, cardinal_matrix(s), monomial(u, nu).
-// Expects: nothing (pure functions and constants). Include it with #include "basis.glsl".
+// Expects: nothing (pure functions and constants). Pulled in by the loader's include directive (viewer/glsl.py).
 //
 // NB: GLSL's mat4(a, b, c, d) takes COLUMNS. The matrices below are written as the textbook
 // writes them, row by row, and transposed once, so that `monomial(u) * M` (row vector times

@@ -230,7 +230,9 @@ class ShaderLoader:
                         origins=origins,
                     )
                 continue
-            lines.append(line)
+            # NB: moderngl's ctx.program() resolves `#include "..."` itself, with a regex that
+            # also fires inside comments; what is left here is never a directive, so defuse it.
+            lines.append(line.replace("#include", "# include"))
             origins.append((name, number))
         return version
 

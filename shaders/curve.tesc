@@ -1,0 +1,129 @@
+#version 410 core
+// curve.tesc: assembles the geometry G of one segment from its four keys and picks the
+// tessellation level. One invocation per patch; everything goes out as patch outputs.
+//
+// Mirrors splines/kinds.py (the geometry() of each kind) and splines/basis.py.
+// Inputs: the four keys of the patch (curve.vert's vs_* arrays), indexed by
+// Curve.patch_indices(): keys k-1, k, k+1, k+2 for the Hermite family and B-spline,
+// b_0..b_3 for Bezier.
+// Uniforms:
+//   int   kind_id        KIND_* from basis.glsl
+//   float cardinal_s     s = (1 - tension) / 2 (cardinal, uniform Catmull-Rom)
+//   float alpha          Catmull-Rom knot exponent (KIND_CATMULL_ROM)
+//   mat4  mvp            world -> clip
+//   vec2  viewport_size  pixels
+//   float tolerance_px   allowed distance of the polyline from the curve, in pixels
+//   int   fixed_level    > 0: exactly this many line pieces per segment (no culling)
+//   float cull_margin_px segments whose Bezier hull lies this far off screen are dropped
+// Outputs: tc_geometry[4] (the rows of G), gl_TessLevelOuter[0] = isolines per patch,
+// gl_TessLevelOuter[1] = pieces per isoline. A segment that needs more than
+// gl_MaxTessGenLevel pieces is split into several isolines, each one a sub-range of u
+// (curve.tese maps them back), so up to gl_MaxTessGenLevel² pieces per segment.
+
+#include "basis.glsl"
+
+layout(vertices = 1) out;
+
+in vec3 vs_position[];
+in vec3 vs_tangent_in[];
+in vec3 vs_tangent_out[];
+in vec4 vs_params[];
+
+uniform int kind_id;
+uniform float cardinal_s;
+uniform float alpha;
+uniform mat4 mvp;
+uniform vec2 viewport_size;
+uniform float tolerance_px;
+uniform int fixed_level;
+uniform float cull_margin_px;
+
+patch out vec3 tc_geometry[4];
+
+// Kochanek-Bartels (1984): outgoing tangent at key p (start of its segment), with
+// tbc = (tension, bias, continuity) of that key; the incoming one swaps the (1 ± c) factors.
+vec3 kb_outgoing(vec3 prev, vec3 p, vec3 next, vec3 tbc)
+{
+    float t = tbc.x, b = tbc.y, c = tbc.z;
+    return (1.0 - t) * (1.0 + b) * (1.0 + c) * 0.5 * (p - prev)
+         + (1.0 - t) * (1.0 - b) * (1.0 - c) * 0.5 * (next - p);
+}
+
+vec3 kb_incoming(vec3 prev, vec3 p, vec3 next, vec3 tbc)
+{
+    float t = tbc.x, b = tbc.y, c = tbc.z;
+    return (1.0 - t) * (1.0 + b) * (1.0 - c) * 0.5 * (p - prev)
+         + (1.0 - t) * (1.0 - b) * (1.0 + c) * 0.5 * (next - p);
+}
+
+// Knot interval of a non-uniform Catmull-Rom spline, |p_{j+1} - p_j|^alpha.
+// NB: clamped away from 0 so a window clamped at an open end (two equal keys) gives a
+// finite value; that tangent is explicit there and the computed one is not used.
+float knot_interval(vec3 a, vec3 b)
+{
+    return max(pow(length(b - a), alpha), 1e-30);
+}
+
+mat3x4 geometry()
+{
+    vec3 p0 = vs_position[0], p1 = vs_position[1], p2 = vs_position[2], p3 = vs_position[3];
+    if (kind_id == KIND_BEZIER || kind_id == KIND_BSPLINE || kind_id == KIND_CARDINAL)
+        return transpose(mat4x3(p0, p1, p2, p3));
+
+    vec3 m_out = vs_tangent_out[1];   // D+ at key k, start of the segment
+    vec3 m_in = vs_tangent_in[2];     // D- at key k+1, end of the segment
+    if (kind_id == KIND_KOCHANEK_BARTELS) {
+        if (vs_params[1].w < 0.5) m_out = kb_outgoing(p0, p1, p2, vs_params[1].xyz);
+        if (vs_params[2].w < 0.5) m_in = kb_incoming(p1, p2, p3, vs_params[2].xyz);
+    } else if (kind_id == KIND_CATMULL_ROM) {
+        float dt0 = knot_interval(p0, p1), dt1 = knot_interval(p1, p2);
+        float dt2 = knot_interval(p2, p3);
+        if (vs_params[1].w < 0.5)
+            m_out = dt1 * ((p1 - p0) / dt0 - (p2 - p0) / (dt0 + dt1) + (p2 - p1) / dt1);
+        if (vs_params[2].w < 0.5)
+            m_in = dt1 * ((p2 - p1) / dt1 - (p3 - p1) / (dt1 + dt2) + (p3 - p2) / dt2);
+    }
+    return transpose(mat4x3(p1, p2, m_out, m_in));
+}
+
+// Pieces needed so the polyline stays within tolerance_px of the projected curve:
+// Wang's formula on the segment's Bezier points in pixels. 0 means "off screen, drop it".
+float adaptive_pieces(mat3x4 G)
+{
+    mat4x3 bezier_points = transpose(POWER_TO_BEZIER * basis(kind_id, cardinal_s) * G);
+    vec2 px[4];
+    vec2 lo = vec2(1e30), hi = vec2(-1e30);
+    for (int i = 0; i < 4; ++i) {
+        vec4 clip = mvp * vec4(bezier_points[i], 1.0);
+        // A point at or behind a perspective eye: no bound in pixels, use the most.
+        if (clip.w <= 1e-6 * abs(clip.z) || clip.w <= 0.0)
+            return float(gl_MaxTessGenLevel * gl_MaxTessGenLevel);
+        px[i] = (clip.xy / clip.w * 0.5 + 0.5) * viewport_size;
+        lo = min(lo, px[i]);
+        hi = max(hi, px[i]);
+    }
+    // Convex hull property: the curve and its chords lie inside the Bezier points' hull.
+    if (any(greaterThan(lo, viewport_size + cull_margin_px)) || any(lessThan(hi, vec2(-cull_margin_px))))
+        return 0.0;
+    float d = max(length(px[0] - 2.0 * px[1] + px[2]), length(px[1] - 2.0 * px[2] + px[3]));
+    return ceil(sqrt(0.75 * d / tolerance_px));
+}
+
+void main()
+{
+    mat3x4 G = geometry();
+    tc_geometry[0] = vec3(G[0][0], G[1][0], G[2][0]);
+    tc_geometry[1] = vec3(G[0][1], G[1][1], G[2][1]);
+    tc_geometry[2] = vec3(G[0][2], G[1][2], G[2][2]);
+    tc_geometry[3] = vec3(G[0][3], G[1][3], G[2][3]);
+
+    float pieces = fixed_level > 0 ? float(fixed_level) : adaptive_pieces(G);
+    float max_level = float(gl_MaxTessGenLevel);
+    // NB: a level of 0 or NaN silently discards the patch; only culling may do that.
+    bool culled = fixed_level <= 0 && pieces == 0.0;
+    if (!(pieces >= 1.0)) pieces = 1.0;
+    pieces = min(pieces, max_level * max_level);
+    float lines = ceil(pieces / max_level);
+    gl_TessLevelOuter[0] = culled ? 0.0 : lines;
+    gl_TessLevelOuter[1] = ceil(pieces / lines);
+}
