@@ -80,8 +80,11 @@ KIND_FIELDS: dict[str, tuple[str, ...]] = {
     "catmull-rom": ("closed", *_END_FIELDS, "alpha"),
     "kochanek-bartels": ("closed", *_END_FIELDS, "tension", "bias", "continuity"),
     "bezier": ("closed",),
-    "b-spline": ("closed", *_END_FIELDS),
+    "b-spline": ("closed", "ends"),
 }
+#: The end conditions of an open curve, per kind ("open": a B-spline without phantom keys).
+END_CONDITIONS = {"b-spline": ("natural", "open")}
+_HERMITE_ENDS = ("natural", "clamped")
 _COMMON_CURVE_FIELDS = ("kind", "points", "color", "width", "name", "min_continuity")
 _ALL_CURVE_FIELDS = (
     "kind", "points", "closed", "ends", "start_tangent", "end_tangent", "tension", "bias",
@@ -167,9 +170,10 @@ class CurveSpec:
         The keys (dim 2 or 3), in scene units; stored as float64.
     closed : bool
         Periodic curve.
-    ends : {"natural", "clamped"}
-        End condition of an open Hermite-family curve; ``"clamped"`` uses ``start_tangent``
-        and ``end_tangent``, shape (dim,).
+    ends : {"natural", "clamped", "open"}
+        End condition of an open curve: Hermite-family kinds take ``"natural"`` or
+        ``"clamped"`` (with ``start_tangent`` and ``end_tangent``, shape (dim,)); a
+        B-spline takes ``"natural"`` (phantom end keys) or ``"open"`` (none).
     tension, bias, continuity : float or array_like of shape (n,)
         Kochanek-Bartels parameters (one per key allowed); ``tension`` also for cardinal.
     alpha : float
@@ -600,7 +604,8 @@ class Scene:
 
         A 3 × 2 grid in one 2D view (1200 × 800 pixels): natural, Catmull-Rom, cardinal
         with tension 0.5 (top row), Kochanek-Bartels with continuity -0.6, Bezier and
-        uniform B-spline (bottom row), with control points and control graph shown.
+        uniform B-spline (bottom row), with control points and control graph shown. The
+        middle key is the midpoint of its neighbours, so the two Bezier segments meet C1.
 
         Examples
         --------
@@ -608,7 +613,7 @@ class Scene:
         ['natural', 'catmull-rom', 'cardinal']
         """
         keys = np.array(
-            [[40, 70], [90, 290], [165, 330], [200, 170], [250, 50], [320, 110], [350, 320]],
+            [[40, 70], [90, 290], [165, 330], [207.5, 190], [250, 50], [320, 110], [350, 320]],
             dtype=np.float64,
         )
         looks = [
@@ -1014,7 +1019,8 @@ def _curve(value: Any, where: str) -> CurveSpec:
         if key == "closed":
             spec.closed = _boolean(item, place)
         elif key == "ends":
-            spec.ends = _choice(item, place, ("natural", "clamped"), "end condition")
+            choices = END_CONDITIONS.get(kind, _HERMITE_ENDS)
+            spec.ends = _choice(item, place, choices, "end condition")
         elif key in ("start_tangent", "end_tangent"):
             if item is not None:
                 setattr(spec, key, np.array(_vector(item, place, dim)))
@@ -1060,7 +1066,7 @@ def _curve_consistency(spec: CurveSpec, value: dict[str, Any], where: str) -> No
     """Checks across fields that do not need the spline math."""
     if spec.closed:
         for key in _END_FIELDS:
-            if key in value:
+            if key in value and value[key] not in (None, "natural"):
                 raise _Problem(f"{where}.{key}", "a closed curve has no ends; remove this field")
     clamped = spec.ends == "clamped"
     for key in ("start_tangent", "end_tangent"):
@@ -1074,6 +1080,14 @@ def _curve_consistency(spec: CurveSpec, value: dict[str, Any], where: str) -> No
     ):
         key = "tangents_in" if spec.tangents_in is not None else "tangents_out"
         raise _Problem(f"{where}.{key}", "give either tangents or tangents_in and tangents_out")
+    if (
+        spec.kind == "hermite"
+        and spec.tangents is None
+        and spec.tangents_in is None is spec.tangents_out
+    ):
+        raise _Problem(
+            f"{where}.tangents", "missing; hermite needs tangents, or tangents_in and tangents_out"
+        )
     if (spec.tangents_in is None) != (spec.tangents_out is None):
         missing = "tangents_in" if spec.tangents_in is None else "tangents_out"
         raise _Problem(f"{where}.{missing}", "missing; tangents_in and tangents_out go together")
