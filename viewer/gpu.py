@@ -72,6 +72,9 @@ KEY_DTYPE = np.dtype(
 KEY_BYTES = KEY_DTYPE.itemsize
 _KEY_FORMAT = ("3f 3f 3f 4f", "in_position", "in_tangent_in", "in_tangent_out", "in_params")
 
+# The stages after curve.tese: line.geom/line.frag draw (viewer/lines.py's line stage),
+# readback.geom/readback.frag write positions into a float32 target.
+_LAST_STAGES = {"draw": ("line.geom", "line.frag"), "readback": ("readback.geom", "readback.frag")}
 _READBACK_WIDTH = 4096  # texels per row of the read-back target (a linear layout)
 
 
@@ -117,7 +120,9 @@ def pack_keys(curve: Any) -> np.ndarray:
     """
     key_points = np.asarray(curve.key_points, dtype=np.float64)
     if key_points.ndim != 2 or key_points.shape[1] not in (2, 3):
-        raise ValueError(f"curve.key_points: expected shape (m, 2) or (m, 3), got {key_points.shape}")
+        raise ValueError(
+            f"curve.key_points: expected shape (m, 2) or (m, 3), got {key_points.shape}"
+        )
     if not np.isfinite(key_points).all():
         row = int(np.flatnonzero(~np.isfinite(key_points).all(axis=1))[0])
         raise ValueError(f"curve.key_points[{row}]: not finite: {key_points[row]}")
@@ -128,7 +133,9 @@ def pack_keys(curve: Any) -> np.ndarray:
     if kind_id in _TANGENTS_FROM_BUFFER:
         explicit = np.asarray(curve.explicit_tangents, dtype=bool)
         if explicit.shape != (m,):
-            raise ValueError(f"curve.explicit_tangents: expected shape ({m},), got {explicit.shape}")
+            raise ValueError(
+                f"curve.explicit_tangents: expected shape ({m},), got {explicit.shape}"
+            )
         keys["tangent_in"][explicit, :dim] = np.asarray(curve.tangents_in)[explicit]
         keys["tangent_out"][explicit, :dim] = np.asarray(curve.tangents_out)[explicit]
         keys["params"][:, 3] = explicit
@@ -318,8 +325,7 @@ class CurvePipeline:
     def _program(self, name: str) -> moderngl.Program:
         program = self._programs.get(name)
         if program is None:
-            last = {"draw": ("line.geom", "line.frag"), "readback": ("readback.geom", "readback.frag")}
-            geometry, fragment = last[name]
+            geometry, fragment = _LAST_STAGES[name]
             program = build_program(
                 self.ctx, vertex="curve.vert", tess_control="curve.tesc",
                 tess_evaluation="curve.tese", geometry=geometry, fragment=fragment,
