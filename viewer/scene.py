@@ -497,10 +497,11 @@ class Scene:
 
         Examples
         --------
-        >>> Scene(curves=[CurveSpec("natural", [[0, 0], [1, 1]], width=-1)]).validate()
-        Traceback (most recent call last):
-        ...
-        viewer.scene.SceneError: <scene>: curves[0].width: expected a number > 0, got -1.0
+        >>> try:
+        ...     Scene(curves=[CurveSpec("natural", [[0, 0], [1, 1]], width=-1)]).validate()
+        ... except SceneError as error:
+        ...     print(error)
+        <scene>: curves[0].width: expected a number > 0, got -1.0
         """
         Scene.from_dict(self.to_dict(), "<scene>")
 
