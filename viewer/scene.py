@@ -32,6 +32,7 @@ import math
 import os
 import re
 import stat
+import sys
 import tempfile
 import uuid
 from dataclasses import dataclass, field, fields
@@ -408,13 +409,20 @@ class Scene:
                 problem = "the file is empty"
             elif not text[error.pos :].strip():
                 problem += " (the text ends too early)"
+            elif text.startswith(("//", "/*"), error.pos):
+                problem += " (JSON has no comments)"
+            elif text[: error.pos].rstrip().endswith(","):
+                problem += " (a trailing comma?)"
             raise SceneError(
                 f"{source}:{error.lineno}:{error.colno}", "", f"invalid JSON: {problem}"
             ) from None
         except RecursionError:
             raise SceneError(source, "", "invalid JSON: nested too deeply") from None
-        except ValueError as error:  # e.g. an integer literal of more than 4300 digits
-            raise SceneError(source, "", f"invalid JSON: {error}") from None
+        except ValueError as error:
+            problem = str(error)
+            if "int_max_str_digits" in problem:  # Python's guard against huge integer literals
+                problem = f"an integer of more than {sys.get_int_max_str_digits()} digits"
+            raise SceneError(source, "", f"invalid JSON: {problem}") from None
         return cls.from_dict(document, source)
 
     @classmethod
@@ -716,7 +724,8 @@ def _show(value: Any, limit: int = 40) -> str:
     if isinstance(value, dict):
         return "an object"
     if isinstance(value, list | tuple):
-        return "an empty list" if not value else f"a list of {len(value)} items"
+        count = len(value)
+        return "an empty list" if not count else f"a list of {count} item{'s' * (count != 1)}"
     if isinstance(value, float) and not math.isfinite(value):
         return "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
     try:
