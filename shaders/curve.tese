@@ -31,15 +31,19 @@ void main()
 {
     float lines = gl_TessLevelOuter[0];
     float per_line = gl_TessLevelOuter[1];
+    // NB: Mesa's tessellator places vertices in 16-bit fixed point, so gl_TessCoord is
+    // i / n only to about 1.5e-5 unless n is a power of two. The levels are integers
+    // (equal_spacing), so recover the sample index and compute u from it exactly.
     float line_index = floor(gl_TessCoord.y * lines + 0.5);
-    float u = (line_index + gl_TessCoord.x) / lines;
+    float sample_index = line_index * per_line + floor(gl_TessCoord.x * per_line + 0.5);
+    float u = sample_index / (lines * per_line);
 
     mat3x4 G = transpose(mat4x3(tc_geometry[0], tc_geometry[1], tc_geometry[2], tc_geometry[3]));
     mat4 M = basis(kind_id, cardinal_s);
     vec3 P = monomial(u) * M * G;
 
     te_world = P;
-    te_sample = (line_index + gl_TessCoord.x) * per_line;
+    te_sample = sample_index;
     te_patch = patch_base + gl_PrimitiveID;
     te_pieces = lines * per_line;
     v_along = 0.0;

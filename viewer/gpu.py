@@ -75,7 +75,10 @@ _KEY_FORMAT = ("3f 3f 3f 4f", "in_position", "in_tangent_in", "in_tangent_out", 
 # The stages after curve.tese: line.geom/line.frag draw (viewer/lines.py's line stage),
 # readback.geom/readback.frag write positions into a float32 target.
 _LAST_STAGES = {"draw": ("line.geom", "line.frag"), "readback": ("readback.geom", "readback.frag")}
-_READBACK_WIDTH = 4096  # texels per row of the read-back target (a linear layout)
+_READBACK_WIDTH = 4096
+# NB: llvmpipe restarts gl_PrimitiveID every 256 patches within one draw call (measured with
+# Mesa 22.3), so read-back, which uses it as the segment index, draws 256 patches at a time.
+_READBACK_BATCH_PATCHES = 256  # texels per row of the read-back target (a linear layout)
 
 
 def kind_uniforms(curve: Any) -> tuple[int, float, float]:
@@ -344,7 +347,9 @@ class CurvePipeline:
         self._curves.append(gpu_curve)
         return gpu_curve
 
-    def _render_patches(self, program: moderngl.Program, gpu_curve: GpuCurve) -> None:
+    def _render_patches(
+        self, program: moderngl.Program, gpu_curve: GpuCurve, batch: int | None = None
+    ) -> None:
         _set_uniforms(program, {
             "kind_id": gpu_curve.kind_id,
             "cardinal_s": gpu_curve.cardinal_s,
@@ -353,8 +358,9 @@ class CurvePipeline:
         vao = gpu_curve.vertex_array(program)
         # NB: patch_vertices is global context state, not part of the vertex array.
         self.ctx.patch_vertices = 4
-        for first in range(0, gpu_curve.segments, self.batch_patches):
-            count = min(self.batch_patches, gpu_curve.segments - first)
+        batch = batch or self.batch_patches
+        for first in range(0, gpu_curve.segments, batch):
+            count = min(batch, gpu_curve.segments - first)
             _set_uniforms(program, {"patch_base": first})
             vao.render(moderngl.PATCHES, vertices=4 * count, first=4 * first)
 
@@ -458,7 +464,9 @@ class CurvePipeline:
             })
             with self.ctx.scope(framebuffer=framebuffer, enable_only=0):
                 framebuffer.viewport = (0, 0, width, height)
-                self._render_patches(program, gpu_curve)
+                self._render_patches(
+                    program, gpu_curve, min(self.batch_patches, _READBACK_BATCH_PATCHES)
+                )
             texels = np.frombuffer(target.read(), dtype=np.float32).reshape(-1, 4)
         finally:
             framebuffer.release()
