@@ -608,7 +608,7 @@ def _tangents(coeffs: np.ndarray, k: np.ndarray, u: np.ndarray, size: float) -> 
     d2 = np.where(arriving[:, None], -d2, d2)
     derivatives = np.stack([d1, d2, d3])
     norms = np.linalg.norm(derivatives, axis=-1)
-    usable = norms > 1e-12 * max(size, np.finfo(float).tiny)
+    usable = norms > 1e-12 * size
     order = np.argmax(usable, axis=0)
     rows = np.arange(len(k))
     vector = derivatives[order, rows]
@@ -640,7 +640,7 @@ def _initial_normal(coeffs3: np.ndarray, planar_2d: bool, tangent: np.ndarray) -
     elif singular[2] > 1e-9 * largest:
         second = _evaluate(coeffs3, np.array(0), np.array(0.0), nu=2)
         principal = second - np.dot(second, tangent) * tangent
-        if np.linalg.norm(principal) > 1e-9 * max(np.linalg.norm(second), 1e-300):
+        if np.linalg.norm(principal) > 1e-9 * np.linalg.norm(second):
             candidate = principal
     if candidate is None or np.linalg.norm(candidate) == 0.0:
         axis = np.eye(3)[np.argmin(np.abs(tangent))]
@@ -659,20 +659,21 @@ def _reflection_steps(position: np.ndarray, tangent: np.ndarray) -> np.ndarray:
     c1 = np.einsum("ij,ij->i", chord, chord)
     # NB: a zero chord (repeated parameter, or zero speed) has no bisecting plane; the
     # mean tangent is the chord's direction in the limit.
-    flat = c1 <= 1e-30 * max(float(np.max(c1, initial=0.0)), 1e-300)
+    flat = c1 <= 1e-30 * float(np.max(c1, initial=0.0))
     chord = np.where(flat[:, None], tangent[:-1] + tangent[1:], chord)
     c1 = np.einsum("ij,ij->i", chord, chord)
     eye = np.eye(3)
 
-    def reflection(v: np.ndarray, vv: np.ndarray) -> np.ndarray:
-        usable = vv > 1e-30
+    def reflection(v: np.ndarray, vv: np.ndarray, floor: float) -> np.ndarray:
+        usable = vv > floor
         coefficient = np.divide(2.0, vv, out=np.zeros_like(vv), where=usable)
         return eye - coefficient[:, None, None] * v[:, :, None] * v[:, None, :]
 
-    first = reflection(chord, c1)
+    first = reflection(chord, c1, 0.0)
     mirrored = np.einsum("nij,nj->ni", first, tangent[:-1])
     second_axis = tangent[1:] - mirrored
-    second = reflection(second_axis, np.einsum("ij,ij->i", second_axis, second_axis))
+    # NB: the axis is about 2·t_{i+1} on smooth curves; near zero only at a reversal.
+    second = reflection(second_axis, np.einsum("ij,ij->i", second_axis, second_axis), 1e-30)
     return second @ first
 
 
