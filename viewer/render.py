@@ -238,6 +238,55 @@ class Renderer:
                                points[end_keys] - tangents_in[end_keys] / 3])
         return starts, ends
 
+    def render_image(
+        self, scene: Any, size: Sequence[int] | None = None, *, samples: int | None = None
+    ) -> Image.Image:
+        """Draw ``scene`` into a framebuffer of its own and read it back as an RGB image.
+
+        Parameters and defaults as :func:`render`; the framebuffer is released after.
+
+        Examples
+        --------
+        >>> Renderer(ctx, curve_path="cpu").render_image(scene, (320, 240))  # doctest: +SKIP
+        """
+        width, height = (int(v) for v in (scene.size if size is None else size))
+        if width <= 0 or height <= 0:
+            raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
+        if samples is None:
+            samples = 4 if scene.camera.mode == "3d" else 0
+        ctx = self.ctx
+        if samples > ctx.max_samples:
+            raise ValueError(
+                f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
+        owned: list[Any] = []
+        previous = ctx.fbo if ctx.fbo is not None else ctx.detect_framebuffer()
+        try:
+            color = ctx.renderbuffer((width, height), components=4, samples=samples)
+            owned.append(color)
+            depth = ctx.depth_renderbuffer((width, height), samples=samples)
+            owned.append(depth)
+            target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+            owned.append(target)
+            target.use()
+            self.draw(scene, (width, height))
+            if samples:
+                resolved_color = ctx.renderbuffer((width, height), components=4)
+                owned.append(resolved_color)
+                resolved = ctx.framebuffer(color_attachments=[resolved_color])
+                owned.append(resolved)
+                ctx.copy_framebuffer(resolved, target)
+                target = resolved
+            data = target.read(components=3, alignment=1)
+            check_gl_error(ctx, "after reading the image back")
+        finally:
+            # NB: rebind first: a deleted framebuffer left bound makes moderngl's next
+            # framebuffer creation (which restores the binding) fail with INVALID_OPERATION.
+            previous.use()
+            for obj in reversed(owned):
+                obj.release()
+        image = Image.frombytes("RGB", (width, height), data)
+        return image.transpose(Image.Transpose.FLIP_TOP_BOTTOM)
+
     def release(self) -> None:
         """Free every GL object this renderer owns."""
         self.lines.release()
@@ -305,39 +354,8 @@ def render(scene: Any, size: Sequence[int] | None = None, *, samples: int | None
     >>> render(Scene.demo(), size=(300, 200)).size     # doctest: +SKIP
     (300, 200)
     """
-    width, height = (int(v) for v in (scene.size if size is None else size))
-    if width <= 0 or height <= 0:
-        raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
-    if samples is None:
-        samples = 4 if scene.camera.mode == "3d" else 0
     offscreen = _Offscreen.get()
-    ctx = offscreen.ctx
-    if samples > ctx.max_samples:
-        raise ValueError(f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
-    owned: list[Any] = []
-    previous = ctx.fbo if ctx.fbo is not None else ctx.detect_framebuffer()
-    try:
-        color = ctx.renderbuffer((width, height), components=4, samples=samples)
-        owned.append(color)
-        depth = ctx.depth_renderbuffer((width, height), samples=samples)
-        owned.append(depth)
-        target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-        owned.append(target)
-        target.use()
-        offscreen.renderer.draw(scene, (width, height))
-        if samples:
-            resolved_color = ctx.renderbuffer((width, height), components=4)
-            owned.append(resolved_color)
-            resolved = ctx.framebuffer(color_attachments=[resolved_color])
-            owned.append(resolved)
-            ctx.copy_framebuffer(resolved, target)
-            target = resolved
-        data = target.read(components=3, alignment=1)
-        check_gl_error(ctx, "after reading the image back")
-    finally:
-        # NB: rebind first: a deleted framebuffer left bound makes moderngl's next
-        # framebuffer creation (which restores the binding) fail with INVALID_OPERATION.
-        previous.use()
-        for obj in reversed(owned):
-            obj.release()
-    return Image.frombytes("RGB", (width, height), data).transpose(Image.Transpose.FLIP_TOP_BOTTOM)
+    # NB: make our context current for the call (and restore the caller's after it), so
+    # that render() is safe in a process that has other GL contexts.
+    with offscreen.ctx:
+        return offscreen.renderer.render_image(scene, size, samples=samples)

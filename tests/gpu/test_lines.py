@@ -7,8 +7,13 @@ integrates to its width (linear ramp), a disc's coverage to pi (r^2 + 1/12).
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# llvmpipe is repeatable with a fixed thread count; read when a context is created.
+os.environ.setdefault("LP_NUM_THREADS", "2")
 
 from viewer.camera import orthographic, perspective
 from viewer.lines import LineRenderer, StrokeCompositor
@@ -18,14 +23,6 @@ pytestmark = pytest.mark.gpu
 SIZE = (160, 120)
 MVP_PIXELS = orthographic(0, SIZE[0], 0, SIZE[1])  # scene units are window pixels
 BLACK = (0.0, 0.0, 0.0, 1.0)
-
-
-@pytest.fixture(scope="module")
-def gl_ctx():  # TEMP until tests/gpu/conftest.py exists
-    from viewer.context import create_offscreen_context
-    ctx = create_offscreen_context()
-    yield ctx
-    ctx.release()
 
 
 @pytest.fixture(scope="module")
