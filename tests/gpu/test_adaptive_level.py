@@ -56,10 +56,10 @@ def test_long_and_tiny_segments_stay_within_a_quarter_pixel(pipeline):
     assert tiny_pieces <= 2
     for segment in (0, 1):
         assert chord_error_px(curve, segment, samples[segment], PIXELS) <= TOLERANCE
-    # Wang's level is tight: half as many pieces would break the bound.
-    half = np.asarray(samples[0][::2])
-    if long_pieces % 2 == 0:
-        assert chord_error_px(curve, 0, half, PIXELS) > TOLERANCE
+    # The level is not wastefully high: a half or a third as many pieces break the bound.
+    step = 2 if long_pieces % 2 == 0 else 3
+    assert long_pieces % step == 0
+    assert chord_error_px(curve, 0, samples[0][::step], PIXELS) > TOLERANCE
 
 
 @pytest.mark.parametrize("seed", range(3))
