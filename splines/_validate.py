@@ -13,7 +13,8 @@ from numpy.typing import ArrayLike
 
 def _as_float_array(value: ArrayLike, name: str) -> np.ndarray:
     try:
-        array = np.asarray(value, dtype=float)
+        # NB: always a copy: curves freeze their arrays, and must not freeze the caller's.
+        array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
         raise ValueError(f"{name}: expected numbers in a regular array ({error})") from None
     return array

@@ -6,6 +6,7 @@ segment is then ``P(u) = U · M · G[k]``. Everything here is written once on to
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cached_property
 
 import numpy as np
@@ -203,7 +204,16 @@ class Curve:
         """
         from . import analysis
 
-        return analysis.continuity(self._coefficients, self._closed, rtol=rtol)
+        joints = analysis.continuity(self._coefficients, self._closed, rtol=rtol)
+        # analysis numbers a joint by the segment starting there; report the user's key
+        # instead: the second key of that segment's window (for Bezier the shared control
+        # point 3j, for B-splines the point whose weight peaks at the joint).
+        patches = self.patch_indices()
+        column = 0 if self.kind == "bezier" else 1
+        n = len(self._points)
+        return [
+            replace(j, index=int((patches[j.index, column] - self.key_offset) % n)) for j in joints
+        ]
 
     def segment_lengths(self) -> np.ndarray:
         """Arc length of each segment, ``(segments,)``."""

@@ -174,9 +174,7 @@ class NaturalCubicSpline(_HermiteForm):
             points, closed=closed, start_tangent=start, end_tangent=end
         )
         self.ends = ends
-        super().__init__(
-            points, closed, tangents, tangents, np.ones(len(points), dtype=bool)
-        )
+        super().__init__(points, closed, tangents, tangents, np.ones(len(points), dtype=bool))
 
 
 class HermiteSpline(_HermiteForm):

@@ -1,0 +1,71 @@
+"""Session-wide test settings shared by every test folder."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# A silent NaN or overflow anywhere in the reference math fails the test that caused it.
+np.seterr(all="raise")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    np.seterr(all="raise")
+
+
+def _in_ci() -> bool:
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def require(condition: bool, reason: str) -> None:
+    """Skip locally when a test's outside tool is missing; in CI that is a failure."""
+    if condition:
+        return
+    if _in_ci():
+        pytest.fail(f"{reason} (CI must have it: scripts/test.sh installs it)")
+    pytest.skip(reason)
+
+
+@pytest.fixture(scope="session")
+def reference_splines():
+    """Call the PyPI ``splines`` package, which lives in its own virtualenv.
+
+    It has our import name, so it runs in a subprocess of ``.venv-reference`` (made by
+    scripts/test.sh): ``reference_splines(code, **inputs)`` runs ``code`` with the inputs
+    as numpy arrays in scope and returns the JSON it assigns to ``result``.
+    """
+    python = os.environ.get("SPLINEVIEW_REFERENCE_PYTHON") or str(
+        ROOT / ".venv-reference" / "bin" / "python"
+    )
+    require(Path(python).exists(), f"no reference virtualenv with PyPI splines at {python}")
+
+    def run(code: str, **inputs):
+        payload = json.dumps({k: np.asarray(v).tolist() for k, v in inputs.items()})
+        program = (
+            "import json, sys\nimport numpy as np\nimport splines\n"
+            "inputs = {k: np.asarray(v) for k, v in json.loads(sys.stdin.read()).items()}\n"
+            "globals().update(inputs)\n"
+            f"{code}\n"
+            "print(json.dumps(np.asarray(result).tolist()))\n"
+        )
+        # Run from a neutral folder so our own `splines` is not importable there.
+        completed = subprocess.run(
+            [python, "-c", program],
+            input=payload,
+            capture_output=True,
+            text=True,
+            cwd="/",
+            check=False,
+        )
+        if completed.returncode != 0:
+            raise AssertionError(f"reference splines failed:\n{completed.stderr}")
+        return np.asarray(json.loads(completed.stdout))
+
+    return run
