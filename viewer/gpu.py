@@ -283,6 +283,15 @@ class GpuCurve:
         self._release_buffers()
 
 
+def _rgba(color: Sequence[float]) -> tuple[float, float, float, float]:
+    values = tuple(float(c) for c in color)
+    if len(values) == 3:
+        values = (*values, 1.0)
+    if len(values) != 4:
+        raise ValueError(f"color: expected 3 or 4 numbers (r, g, b[, a]), got {color!r}")
+    return values  # type: ignore[return-value]
+
+
 def _set_uniforms(program: moderngl.Program, values: Mapping[str, Any]) -> None:
     """Set the uniforms a program has; the linker drops unused ones, which is no error."""
     for name, value in values.items():
@@ -411,6 +420,8 @@ class CurvePipeline:
         """
         if not tolerance_px > 0:
             raise ValueError(f"tolerance_px: expected > 0, got {tolerance_px!r}")
+        if not width > 0:
+            raise ValueError(f"width: expected a positive number of pixels, got {width!r}")
         program = self._program("draw")
         viewport_size = tuple(float(v) for v in viewport)
         program["mvp"].write(gl_matrix(mvp))
@@ -420,7 +431,12 @@ class CurvePipeline:
             "fixed_level": self._check_level(fixed_level),
             "cull_margin_px": float(width) / 2.0 + 2.0,
             "line_width": float(width),
-            "line_color": tuple(float(c) for c in color),
+            "line_color": _rgba(color),
+            # Solid, fully covered strokes unless the caller asks otherwise: uniforms keep
+            # their values between draws, so set the line stage's optional ones each time.
+            "dash_length": 0.0,
+            "dash_gap": 0.0,
+            "min_coverage": 0.0,
             **(uniforms or {}),
         })
         self._render_patches(program, gpu_curve)
