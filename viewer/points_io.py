@@ -128,6 +128,8 @@ def _read_text(data: bytes, name: str) -> np.ndarray:
     delimiter = _delimiter(_content(lines[first]))
     header = not _all_numbers(_split(_content(lines[first]), delimiter))
     start = first + 1 if header else first
+    if not any(_content(line) for line in lines[start:]):  # stops at the first data line
+        raise ValueError(f"{name}: no points found")
     try:
         points = np.loadtxt(
             io.StringIO(text),
