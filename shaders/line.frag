@@ -9,7 +9,9 @@
 //
 // Inputs:   from line.geom: g_pixel, g_start, g_end (window px), g_along (px)
 // Uniforms: line_width (px), line_color (RGBA, straight alpha),
-//           dash_length, dash_gap (px; dash_length = 0 draws a solid line)
+//           dash_length, dash_gap (px; dash_length = 0 draws a solid line),
+//           min_coverage (fragments with no more coverage are discarded; 0 by default,
+//           0.5 for the depth pass of 3D strokes so their faint fringe hides nothing)
 // Output:   frag_color = (line_color.rgb, line_color.a * coverage): blend with
 //           (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), or through viewer/lines.py's StrokeCompositor.
 
@@ -22,6 +24,7 @@ uniform float line_width;
 uniform vec4 line_color;
 uniform float dash_length;
 uniform float dash_gap;
+uniform float min_coverage;
 
 out vec4 frag_color;
 
@@ -54,6 +57,6 @@ void main() {
 
     float distance_px = length(vec2(across, along_distance));
     float coverage = clamp(0.5 * line_width + 0.5 - distance_px, 0.0, 1.0);
-    if (coverage <= 0.0) discard;
+    if (coverage <= min_coverage) discard;
     frag_color = vec4(line_color.rgb, line_color.a * coverage);
 }

@@ -16,8 +16,7 @@ starts: clear it with alpha 0 and read back RGB only.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 
 import moderngl
 import numpy as np
@@ -83,8 +82,10 @@ class StrokeCompositor:
     Examples
     --------
     >>> compositor = StrokeCompositor(ctx)                          # doctest: +SKIP
-    >>> with compositor.stroke((0.1, 0.4, 0.7, 1.0)):               # doctest: +SKIP
-    ...     lines.polyline(points, mvp=mvp, viewport_size=(800, 600), width=3.0)
+    >>> blue = (0.1, 0.4, 0.7, 0.5)
+    >>> compositor.stroke(blue, lambda min_coverage: lines.polyline(
+    ...     points, mvp=mvp, viewport_size=(800, 600), color=blue, width=3.0,
+    ...     min_coverage=min_coverage))                             # doctest: +SKIP
     """
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -93,14 +94,23 @@ class StrokeCompositor:
             ctx, vertex="stroke_resolve.vert", fragment="stroke_resolve.frag")
         self._vao = ctx.vertex_array(self._program, [])
 
-    @contextmanager
-    def stroke(self, color: Sequence[float], *, depth_test: bool = False) -> Iterator[None]:
-        """Draw the body of the ``with`` block as one stroke of ``color`` (RGB or RGBA, 0..1).
+    def stroke(
+        self,
+        color: Sequence[float],
+        draw: Callable[[float], None],
+        *,
+        depth_test: bool = False,
+    ) -> None:
+        """Draw one stroke of ``color`` (RGB or RGBA, 0..1); ``draw(min_coverage)`` draws it.
 
-        Draws inside the block must come from the line stage and use the same colour: their
-        fragment alpha, coverage × ``line_color.a``, sets the opacity; ``color``'s RGB is
-        what the resolve pass paints. With ``depth_test`` the coverage pass is depth
-        tested and writes depth (3D scenes).
+        ``draw`` must draw through the line stage with the same colour (its fragment alpha,
+        coverage × ``line_color.a``, sets the opacity; ``color``'s RGB is what the resolve
+        pass paints), passing ``min_coverage`` on to the ``min_coverage`` uniform.
+
+        Without ``depth_test`` (2D) it is called once. With it (3D) it is called twice:
+        a coverage pass tested against the depth of earlier strokes but writing none — a
+        stroke must not hide its own overlapping capsules — and, after the resolve, a
+        depth-only pass with ``min_coverage = 0.5`` that records where this stroke is.
         """
         rgba = _rgba(color)
         ctx, fbo = self.ctx, self.ctx.fbo
@@ -111,12 +121,14 @@ class StrokeCompositor:
         if depth_test:
             ctx.enable(moderngl.DEPTH_TEST)
             ctx.depth_func = "<="
+            fbo.depth_mask = False
         else:
             ctx.disable(moderngl.DEPTH_TEST)
         try:
-            yield
+            draw(0.0)
         finally:
             fbo.color_mask = (True, True, True, True)
+            fbo.depth_mask = True
             ctx.disable(moderngl.DEPTH_TEST)
             ctx.blend_equation = moderngl.FUNC_ADD
             ctx.blend_func = (moderngl.DST_ALPHA, moderngl.ONE_MINUS_DST_ALPHA,
@@ -124,6 +136,20 @@ class StrokeCompositor:
             self._program["stroke_color"].value = rgba[:3]
             self._vao.render(moderngl.TRIANGLES, vertices=3)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        if depth_test:
+            # NB: a colour mask of all False alone still let llvmpipe write alpha here;
+            # blending (ZERO, ONE) keeps the colour buffer as it is whatever the mask does.
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.ZERO, moderngl.ONE
+            fbo.color_mask = (False, False, False, False)
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            try:
+                draw(0.5)
+            finally:
+                fbo.color_mask = (True, True, True, True)
+                ctx.disable(moderngl.DEPTH_TEST)
+                ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
 
     def release(self) -> None:
         """Free the GL objects."""
@@ -193,6 +219,7 @@ class LineRenderer:
         color: Sequence[float],
         width: float,
         dash: tuple[float, float] | None,
+        min_coverage: float,
     ) -> None:
         if not np.isfinite(width) or width <= 0:
             raise ValueError(f"width: expected a positive number of pixels, got {width!r}")
@@ -214,6 +241,7 @@ class LineRenderer:
         program["line_color"].value = _rgba(color)
         program["dash_length"].value = dash_length
         program["dash_gap"].value = dash_gap
+        program["min_coverage"].value = float(min_coverage)
         self._vao.render(mode, vertices=count)
 
     def polyline(
@@ -226,6 +254,7 @@ class LineRenderer:
         width: float = 1.0,
         closed: bool = False,
         dash: tuple[float, float] | None = None,
+        min_coverage: float = 0.0,
     ) -> None:
         """Draw one polyline through ``points`` (n, dim), closed back to the start if asked.
 
@@ -239,7 +268,7 @@ class LineRenderer:
         along = (polyline_along(project_to_pixels(pts, mvp, viewport_size)[0])
                  if dash is not None else np.zeros(len(pts)))
         self._draw(pts, along, moderngl.LINE_STRIP, mvp=mvp, viewport_size=viewport_size,
-                   color=color, width=width, dash=dash)
+                   color=color, width=width, dash=dash, min_coverage=min_coverage)
 
     def segments(
         self,
@@ -251,6 +280,7 @@ class LineRenderer:
         color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
         width: float = 1.0,
         dash: tuple[float, float] | None = None,
+        min_coverage: float = 0.0,
     ) -> None:
         """Draw independent segments ``starts[i] -> ends[i]`` (each (n, dim)); dashes restart
         at every segment's start."""
@@ -263,7 +293,7 @@ class LineRenderer:
             pixels = project_to_pixels(pts, mvp, viewport_size)[0].reshape(-1, 2, 2)
             along[1::2] = np.linalg.norm(pixels[:, 1] - pixels[:, 0], axis=1)
         self._draw(pts, along, moderngl.LINES, mvp=mvp, viewport_size=viewport_size,
-                   color=color, width=width, dash=dash)
+                   color=color, width=width, dash=dash, min_coverage=min_coverage)
 
     def discs(
         self,
@@ -273,6 +303,7 @@ class LineRenderer:
         viewport_size: Sequence[int],
         color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
         diameter: float = 8.0,
+        min_coverage: float = 0.0,
     ) -> None:
         """Draw an anti-aliased disc of ``diameter`` pixels at each of ``centers`` (n, dim).
 
@@ -280,7 +311,8 @@ class LineRenderer:
         """
         pts = np.repeat(_positions(centers, "centers"), 2, axis=0)
         self._draw(pts, np.zeros(len(pts)), moderngl.LINES, mvp=mvp,
-                   viewport_size=viewport_size, color=color, width=diameter, dash=None)
+                   viewport_size=viewport_size, color=color, width=diameter, dash=None,
+                   min_coverage=min_coverage)
 
     def release(self) -> None:
         """Free the GL objects."""

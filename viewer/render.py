@@ -139,21 +139,24 @@ class Renderer:
         common = {"mvp": mvp, "viewport_size": (width, height)}
         style = self.style
 
+        lines, stroke = self.lines, self.compositor.stroke
+
         if overlays.convex_hull:
             for curve, color in zip(curves, colors, strict=True):
                 hull = self._hull(curve.points, mvp, (width, height))
                 if hull is None:
                     continue
                 hull_color = (*color[:3], color[3] * style.hull_alpha)
-                with self.compositor.stroke(hull_color, depth_test=depth):
-                    self.lines.polyline(hull, closed=True, color=hull_color,
-                                        width=style.hull_width, dash=style.hull_dash, **common)
+                stroke(hull_color, lambda m, hull=hull, c=hull_color: lines.polyline(
+                    hull, closed=True, color=c, width=style.hull_width, dash=style.hull_dash,
+                    min_coverage=m, **common), depth_test=depth)
         if overlays.control_graph:
-            with self.compositor.stroke(style.control_graph_color, depth_test=depth):
+            def control_graphs(m: float) -> None:
                 for curve in curves:
-                    self.lines.polyline(curve.points, closed=curve.closed,
-                                        color=style.control_graph_color,
-                                        width=style.control_graph_width, **common)
+                    lines.polyline(curve.points, closed=curve.closed,
+                                   color=style.control_graph_color,
+                                   width=style.control_graph_width, min_coverage=m, **common)
+            stroke(style.control_graph_color, control_graphs, depth_test=depth)
 
         self._draw_curves(scene, curves, colors, gpu_curves, mvp, (width, height), depth)
 
@@ -163,29 +166,32 @@ class Renderer:
             if handles:
                 starts = np.concatenate([h[0] for h in handles])
                 ends = np.concatenate([h[1] for h in handles])
-                with self.compositor.stroke(style.tangent_color, depth_test=depth):
-                    self.lines.segments(starts, ends, color=style.tangent_color,
-                                        width=style.tangent_width, **common)
-                    self.lines.discs(ends, color=style.tangent_color,
-                                     diameter=style.tangent_tip_diameter, **common)
+
+                def tangent_handles(m: float) -> None:
+                    lines.segments(starts, ends, color=style.tangent_color,
+                                   width=style.tangent_width, min_coverage=m, **common)
+                    lines.discs(ends, color=style.tangent_color,
+                                diameter=style.tangent_tip_diameter, min_coverage=m, **common)
+                stroke(style.tangent_color, tangent_handles, depth_test=depth)
         if overlays.control_points and curves:
             dims = {curve.points.shape[1] for curve in curves}
             points = np.concatenate([_pad3(curve.points) for curve in curves]) \
                 if len(dims) > 1 else np.concatenate([curve.points for curve in curves])
             for color, diameter in ((style.point_rim_color, style.point_diameter),
                                     (style.point_fill_color, style.point_fill_diameter)):
-                with self.compositor.stroke(color, depth_test=depth):
-                    self.lines.discs(points, color=color, diameter=diameter, **common)
+                stroke(color, lambda m, c=color, d=diameter: lines.discs(
+                    points, color=c, diameter=d, min_coverage=m, **common), depth_test=depth)
         check_gl_error(ctx, "after drawing the scene")
 
     def _draw_curves(self, scene, curves, colors, gpu_curves, mvp, viewport, depth) -> None:
         specs = scene.curves
+        stroke = self.compositor.stroke
         if self.curve_path == "cpu":
             for spec, curve, color in zip(specs, curves, colors, strict=True):
-                with self.compositor.stroke(color, depth_test=depth):
-                    self.lines.polyline(curve.sample(self.per_segment), mvp=mvp,
-                                        viewport_size=viewport, color=color,
-                                        width=float(spec.width))
+                samples = curve.sample(self.per_segment)
+                stroke(color, lambda m, p=samples, c=color, w=float(spec.width):
+                       self.lines.polyline(p, mvp=mvp, viewport_size=viewport, color=c,
+                                           width=w, min_coverage=m), depth_test=depth)
             return
         owned = gpu_curves is None
         # NB: frame-owned uploads bypass CurvePipeline.upload, which keeps every curve it
@@ -193,9 +199,9 @@ class Renderer:
         uploaded = [GpuCurve(self.ctx, curve) for curve in curves] if owned else gpu_curves
         try:
             for spec, gpu_curve, color in zip(specs, uploaded, colors, strict=True):
-                with self.compositor.stroke(color, depth_test=depth):
-                    self.pipeline.draw(gpu_curve, mvp=mvp, viewport=viewport, color=color,
-                                       width=float(spec.width))
+                stroke(color, lambda m, g=gpu_curve, c=color, w=float(spec.width):
+                       self.pipeline.draw(g, mvp=mvp, viewport=viewport, color=c, width=w,
+                                          uniforms={"min_coverage": m}), depth_test=depth)
         finally:
             if owned:
                 for gpu_curve in uploaded:
@@ -259,7 +265,8 @@ class Renderer:
             raise ValueError(
                 f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
         owned: list[Any] = []
-        previous = ctx.fbo if ctx.fbo is not None else ctx.detect_framebuffer()
+        # NB: what GL has bound, not ctx.fbo: that may be a framebuffer released since.
+        previous = ctx.detect_framebuffer()
         try:
             color = ctx.renderbuffer((width, height), components=4, samples=samples)
             owned.append(color)

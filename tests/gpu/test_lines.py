@@ -31,6 +31,7 @@ def lines(gl_ctx):
     compositor = StrokeCompositor(gl_ctx)
     fbo = gl_ctx.simple_framebuffer(SIZE, components=4)
     yield gl_ctx, renderer, compositor, fbo
+    gl_ctx.detect_framebuffer(0).use()  # leave no deleted framebuffer bound
     for obj in (renderer, compositor, fbo):
         obj.release()
 
@@ -42,8 +43,7 @@ def render(lines, draw, color=BLACK, background=(1.0, 1.0, 1.0)):
     fbo.use()
     ctx.viewport = (0, 0, *SIZE)
     ctx.clear(*background, 0.0)
-    with compositor.stroke(color):
-        draw(renderer)
+    compositor.stroke(color, lambda min_coverage: draw(renderer))
     assert ctx.error == "GL_NO_ERROR"
     pixels = np.frombuffer(fbo.read(components=3), dtype=np.uint8)
     return pixels.reshape(SIZE[1], SIZE[0], 3) / 255.0
