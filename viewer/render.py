@@ -21,6 +21,7 @@ Example
 
 from __future__ import annotations
 
+import ctypes
 import threading
 from collections.abc import Sequence
 from typing import Any
@@ -309,6 +310,23 @@ def _pad3(points: np.ndarray) -> np.ndarray:
     return padded
 
 
+def _current_egl_binding() -> Any:
+    """A function that makes the EGL context current now current again (no-op without EGL)."""
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return lambda: None
+    for name in ("eglGetCurrentDisplay", "eglGetCurrentContext", "eglGetCurrentSurface"):
+        getattr(egl, name).restype = ctypes.c_void_p
+    egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    display, context = egl.eglGetCurrentDisplay(), egl.eglGetCurrentContext()
+    draw, read = egl.eglGetCurrentSurface(0x3059), egl.eglGetCurrentSurface(0x305A)  # DRAW, READ
+    if not context:
+        return lambda: None
+    return lambda: egl.eglMakeCurrent(display, draw, read, context)
+
+
 class _Offscreen:
     """The process's one offscreen context and renderer, made on first use.
 
@@ -320,8 +338,15 @@ class _Offscreen:
     _instance: _Offscreen | None = None
 
     def __init__(self) -> None:
-        self.ctx = create_offscreen_context()
-        self.renderer = Renderer(self.ctx)
+        # NB: creating a context makes it current; the caller's (a test session's, a
+        # window's) must stay current after render() returns, so it is put back.
+        restore = _current_egl_binding()
+        try:
+            self.ctx = create_offscreen_context()
+            with self.ctx:
+                self.renderer = Renderer(self.ctx)
+        finally:
+            restore()
 
     @classmethod
     def get(cls) -> _Offscreen:
@@ -361,8 +386,13 @@ def render(scene: Any, size: Sequence[int] | None = None, *, samples: int | None
     >>> render(Scene.demo(), size=(300, 200)).size     # doctest: +SKIP
     (300, 200)
     """
+    restore = _current_egl_binding()
     offscreen = _Offscreen.get()
-    # NB: make our context current for the call (and restore the caller's after it), so
-    # that render() is safe in a process that has other GL contexts.
-    with offscreen.ctx:
-        return offscreen.renderer.render_image(scene, size, samples=samples)
+    # NB: our context is made current for the call and the caller's put back after it
+    # (moderngl's `with ctx:` leaves none current), so that render() is safe in a process
+    # with other GL contexts.
+    try:
+        with offscreen.ctx:
+            return offscreen.renderer.render_image(scene, size, samples=samples)
+    finally:
+        restore()
