@@ -526,8 +526,8 @@ class Scene:
         >>> print(Scene().dumps().splitlines()[1])
           "version": 1,
         """
-        self.validate()
         data = self.to_dict()
+        Scene.from_dict(data, "<scene>")  # what validate() does, on the same dict
         # NB: json's indenting encoder is pure Python; the point arrays, which can hold
         # millions of rows, are encoded by the C encoder instead and spliced in.
         token = uuid.uuid4().hex
