@@ -3,8 +3,9 @@
 :class:`Renderer` owns every GL object needed to draw a :class:`viewer.scene.Scene` into
 the currently bound framebuffer — the interactive window reuses it as is. Layers, bottom
 to top: background, convex hulls (dashed), control graphs, curves, tangent handles,
-control points. Each stroke goes through :class:`viewer.lines.StrokeCompositor`, so the
-framebuffer needs an alpha channel (scratch, left at 0) and a depth buffer for 3D scenes.
+control points (always on top, even in 3D). Each stroke goes through
+:class:`viewer.lines.StrokeCompositor`, so the framebuffer needs an alpha channel
+(scratch, left at 0) and a depth buffer for 3D scenes.
 
 Curves are drawn by :class:`viewer.gpu.CurvePipeline` (tessellated on the GPU) or, with
 ``curve_path="cpu"``, as ``curve.sample(per_segment)`` polylines through the same line
@@ -180,8 +181,10 @@ class Renderer:
                 if len(dims) > 1 else np.concatenate([curve.points for curve in curves])
             for color, diameter in ((style.point_rim_color, style.point_diameter),
                                     (style.point_fill_color, style.point_fill_diameter)):
+                # NB: no depth test: control points stay visible (and pickable) in 3D even
+                # where a curve passes in front of its own keys.
                 stroke(color, lambda m, c=color, d=diameter: lines.discs(
-                    points, color=c, diameter=d, min_coverage=m, **common), depth_test=depth)
+                    points, color=c, diameter=d, min_coverage=m, **common))
         check_gl_error(ctx, "after drawing the scene")
 
     def _draw_curves(self, scene, curves, colors, gpu_curves, mvp, viewport, depth) -> None:
