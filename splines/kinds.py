@@ -126,12 +126,15 @@ class _HermiteForm(Curve):
         p, d_in, d_out = self._points, self._tangents_in, self._tangents_out
         n = len(p)
         segments = n if self._closed else n - 1
-        end = np.arange(1, segments + 1) % n
         geometry = np.empty((segments, 4, self.dim))
         geometry[:, 0] = p[:segments]
-        geometry[:, 1] = p[end]
         geometry[:, 2] = d_out[:segments]
-        geometry[:, 3] = d_in[end]
+        # Segment k ends at key k+1; a closed curve's last segment ends at key 0.
+        geometry[: n - 1, 1] = p[1:]
+        geometry[: n - 1, 3] = d_in[1:]
+        if self._closed:
+            geometry[-1, 1] = p[0]
+            geometry[-1, 3] = d_in[0]
         return geometry
 
 

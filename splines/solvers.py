@@ -1,122 +1,77 @@
-"""Tridiagonal solvers for the natural cubic spline, vectorized with numpy.
+"""The natural cubic spline's tridiagonal solve, vectorized with numpy.
 
-The natural spline's tangents solve one tridiagonal system. Thomas' algorithm is a
-sequential loop over the keys; here the system is solved by cyclic reduction instead:
-each level eliminates every other unknown with a handful of whole-array operations, so
-the work is O(n) in about ``2 log₂ n`` numpy calls, with no Python loop over keys.
-Periodic systems add one Sherman-Morrison correction.
+With one unit of parameter per segment, C² continuity at the interior keys gives the
+constant-coefficient system ``D[k-1] + 4 D[k] + D[k+1] = 3 (p[k+1] − p[k-1])`` for the
+tangents ``D``; the ends add one row each (natural, clamped) or wrap (periodic).
+
+Thomas' algorithm would be a Python loop over the keys. Instead the constant interior
+operator is factored, ``T = (1/μ)(I + μL)(I + μU)`` with ``μ = 2 − √3`` and ``L``, ``U``
+the down- and up-shifts, so ``T⁻¹`` is two first-order recurrences with factor ``−μ``.
+Because ``μ³² ≈ 5e-19``, each recurrence equals a 32-tap filter to float64 rounding, and a
+filter over blocks of 32 samples is one small matrix product plus the state carried in from
+the neighbouring block: the whole solve is a few BLAS calls over all keys and coordinates
+at once, O(n). The end rows are met exactly by
+adding multiples of the two homogeneous solutions ``(−μ)^k`` and ``(−μ)^(n−1−k)``;
+periodic systems are solved on a periodically padded sequence.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+#: The decay factor of the interior operator's inverse: the root of z² − 4z + 1 below 1.
+MU = 2.0 - np.sqrt(3.0)
+#: Filter length: the first dropped weight, μ³², is below float64 rounding.
+_TAPS = 32
+_WEIGHTS = (-MU) ** np.arange(2 * _TAPS)
+_LAG = np.arange(_TAPS)[:, None] - np.arange(_TAPS)[None, :]  # row − column inside a block
+#: (block, block) weights of a sample on the samples of its own block, from zero state.
+_WITHIN = np.where(_LAG >= 0, _WEIGHTS[np.clip(_LAG, 0, None)], 0.0)
+#: How a recurrence's state at the end of one block reaches each sample of the next.
+_CARRY_IN = _WEIGHTS[1 : _TAPS + 1].copy()
 
-def solve_tridiagonal(
-    lower: np.ndarray, diagonal: np.ndarray, upper: np.ndarray, rhs: np.ndarray
-) -> np.ndarray:
-    """Solve ``lower[i] x[i-1] + diagonal[i] x[i] + upper[i] x[i+1] = rhs[i]``.
 
-    Parameters
-    ----------
-    lower, diagonal, upper : (n,) arrays
-        The three diagonals; ``lower[0]`` and ``upper[n-1]`` are ignored.
-    rhs : (n,) or (n, k) array
-        One or several right-hand sides.
+def _blocks(values: np.ndarray) -> tuple[np.ndarray, int]:
+    """(k, m) → (k, blocks + 2, 32): zero-padded, with one spare zero block on either side."""
+    k, m = values.shape
+    count = -(-m // _TAPS)
+    padded = np.zeros((k, (count + 2) * _TAPS))
+    padded[:, _TAPS : _TAPS + m] = values
+    return padded.reshape(k, count + 2, _TAPS), m
 
-    Returns
-    -------
-    (n,) or (n, k) array
-        The solution. The system must be non-singular; cyclic reduction is stable for the
-        diagonally dominant systems splines produce.
 
-    Examples
-    --------
-    >>> solve_tridiagonal(np.ones(3), np.full(3, 4.0), np.ones(3), np.array([5.0, 6.0, 5.0]))
-    array([1., 1., 1.])
+def _decay_inverse(values: np.ndarray) -> np.ndarray:
+    """``(I + μU)⁻¹ μ (I + μL)⁻¹`` applied to each row of a (k, m) array: ``F⁻¹``.
+
+    ``F`` is the interior operator except that its first diagonal entry is ``1/μ``; both
+    recurrences start from zero state. Returns (k, m).
     """
-    rhs = np.asarray(rhs, dtype=float)
-    column = rhs.ndim == 1
-    d = rhs.reshape(len(rhs), -1)
-    a = np.asarray(lower, dtype=float).copy()
-    b = np.asarray(diagonal, dtype=float).copy()
-    c = np.asarray(upper, dtype=float).copy()
-    a[0] = 0.0
-    c[-1] = 0.0
-    x = _cyclic_reduction(a, b, c, d)
-    return x[:, 0] if column else x
+    padded, m = _blocks(values)
+    k, count = padded.shape[0], padded.shape[1] - 2
+    # All blocks of all rows as one (blocks, 32) matrix: the spare zero block at either end
+    # of each row keeps the one-block carries below from leaking between rows.
+    flat = padded.reshape(-1, _TAPS)
+    # Forward recurrence z_i = μ v_i − μ z_{i−1}: each block from zero state (one product),
+    # then the state carried in from the previous block's last sample. NB: that sample is
+    # taken before its own carry, which would add only μ³² of it.
+    forward = flat @ (MU * _WITHIN.T)
+    forward[1:] += np.outer(forward[:-1, -1], _CARRY_IN)
+    forward = forward.reshape(k, -1)
+    forward[:, :_TAPS] = 0.0
+    forward[:, _TAPS + m :] = 0.0  # the system ends at m: zero state past it
+    forward = forward.reshape(-1, _TAPS)
+    # Backward recurrence x_i = z_i − μ x_{i+1}, likewise from the block after.
+    backward = forward @ _WITHIN
+    backward[:-1] += np.outer(backward[1:, 0], _CARRY_IN[::-1])
+    return backward.reshape(k, (count + 2) * _TAPS)[:, _TAPS : _TAPS + m]
 
 
-def _cyclic_reduction(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-    n = len(b)
-    if n == 1:
-        return d / b[:, None]
-    if n == 2:
-        det = b[0] * b[1] - c[0] * a[1]
-        return np.stack([(d[0] * b[1] - c[0] * d[1]) / det, (b[0] * d[1] - a[1] * d[0]) / det])
-    # Pad to odd length with a decoupled identity row, so the kept (even) unknowns always
-    # have both odd neighbours: row 2i is combined with rows 2i-1 and 2i+1.
-    if n % 2 == 0:
-        a = np.append(a, 0.0)
-        b = np.append(b, 1.0)
-        c = np.append(c, 0.0)
-        d = np.vstack([d, np.zeros((1, d.shape[1]))])
-    odd = slice(1, None, 2)
-    # Factors that eliminate x[2i-1] and x[2i+1] from row 2i, for the interior even rows.
-    alpha = -a[2::2] / b[odd]
-    gamma = -c[0:-1:2] / b[odd]
-    ea, eb, ec, ed = a[0::2].copy(), b[0::2].copy(), c[0::2].copy(), d[0::2].copy()
-    # Row 2i (i >= 1) takes alpha * row (2i-1); row 2i (i < last) takes gamma * row (2i+1).
-    eb[1:] += alpha * c[odd]
-    ea[1:] = alpha * a[odd]
-    ed[1:] += alpha[:, None] * d[odd]
-    eb[:-1] += gamma * a[odd]
-    ec[:-1] = gamma * c[odd]
-    ed[:-1] += gamma[:, None] * d[odd]
-    x_even = _cyclic_reduction(ea, eb, ec, ed)
-    x = np.empty_like(d)
-    x[0::2] = x_even
-    x[odd] = (d[odd] - a[odd, None] * x_even[:-1] - c[odd, None] * x_even[1:]) / b[odd, None]
-    return x[:n]
-
-
-def solve_cyclic_tridiagonal(
-    lower: np.ndarray, diagonal: np.ndarray, upper: np.ndarray, rhs: np.ndarray
-) -> np.ndarray:
-    """Solve a periodic tridiagonal system: row 0 couples ``x[n-1]`` through ``lower[0]``,
-    row ``n-1`` couples ``x[0]`` through ``upper[n-1]``.
-
-    Sherman-Morrison: the periodic matrix is a plain tridiagonal one plus a rank-one
-    corner term, so two plain solves (stacked into one) and a correction give the answer.
-
-    Examples
-    --------
-    >>> solve_cyclic_tridiagonal(np.ones(4), np.full(4, 4.0), np.ones(4), np.full(4, 6.0))
-    array([1., 1., 1., 1.])
-    """
-    rhs = np.asarray(rhs, dtype=float)
-    column = rhs.ndim == 1
-    d = rhs.reshape(len(rhs), -1)
-    n = len(d)
-    a = np.asarray(lower, dtype=float)
-    b = np.asarray(diagonal, dtype=float).copy()
-    c = np.asarray(upper, dtype=float)
-    if n < 3:
-        raise ValueError(f"a periodic system needs at least 3 unknowns, got {n}")
-    corner_top, corner_bottom = a[0], c[-1]
-    gamma = -b[0]
-    b[0] -= gamma
-    b[-1] -= corner_bottom * corner_top / gamma
-    u = np.zeros((n, 1))
-    u[0, 0] = gamma
-    u[-1, 0] = corner_bottom
-    solved = solve_tridiagonal(a, b, c, np.hstack([d, u]))
-    y, z = solved[:, :-1], solved[:, -1:]
-    # v = [1, 0, ..., 0, corner_top / gamma]
-    v_dot_y = y[0] + corner_top / gamma * y[-1]
-    v_dot_z = z[0, 0] + corner_top / gamma * z[-1, 0]
-    x = y - z * (v_dot_y / (1.0 + v_dot_z))
-    return x[:, 0] if column else x
+def _edge_decay(count: int) -> np.ndarray:
+    """(−μ)^i for i < count, exactly zero past the filter's reach (no underflow)."""
+    decay = np.zeros(count)
+    reach = min(count, 2 * _TAPS)
+    decay[:reach] = _WEIGHTS[:reach]
+    return decay
 
 
 def natural_spline_tangents(
@@ -128,41 +83,67 @@ def natural_spline_tangents(
 ) -> np.ndarray:
     """Tangents ``D`` (per unit of the curve parameter) of the C² cubic spline through ``points``.
 
-    Segment k spans one unit of parameter, so continuity of the second derivative at each
-    interior key gives ``D[k-1] + 4 D[k] + D[k+1] = 3 (p[k+1] − p[k-1])``. Ends: natural
-    (``P'' = 0``: ``2 D[0] + D[1] = 3 (p[1] − p[0])``), clamped (given tangent), or
-    periodic when ``closed``.
-
     Parameters
     ----------
-    points : (n, dim) array
+    points : (n, dim) array, n ≥ 2 (≥ 3 when closed)
     closed : bool
+        Periodic spline.
     start_tangent, end_tangent : (dim,) arrays or None
-        Given end tangents (clamped ends); None means a natural end.
+        Clamped end tangents; None means a natural end (``P'' = 0``, the row
+        ``2 D[0] + D[1] = 3 (p[1] − p[0])``).
 
     Returns
     -------
     (n, dim) array
+
+    Examples
+    --------
+    >>> natural_spline_tangents(np.array([[0.0], [1.0], [2.0]]))
+    array([[1.],
+           [1.],
+           [1.]])
     """
     n = len(points)
-    lower = np.ones(n)
-    diagonal = np.full(n, 4.0)
-    upper = np.ones(n)
     if closed:
         rhs = 3.0 * (np.roll(points, -1, axis=0) - np.roll(points, 1, axis=0))
-        return solve_cyclic_tridiagonal(lower, diagonal, upper, rhs)
+        # The periodic solution is the bi-infinite one for the periodically repeated
+        # right-hand side; 2·32 samples of padding put the padding's own ends past reach.
+        pad = 2 * _TAPS
+        extended = rhs[np.arange(-pad, n + pad) % n]
+        return _decay_inverse(extended.T)[:, pad : pad + n].T.copy()
+
     rhs = np.empty_like(points)
     rhs[1:-1] = 3.0 * (points[2:] - points[:-2])
+    # End rows as (coefficient on the end key, coefficient on its neighbour).
     if start_tangent is None:
-        diagonal[0] = 2.0
+        first_row = (2.0, 1.0)
         rhs[0] = 3.0 * (points[1] - points[0])
     else:
-        diagonal[0], upper[0] = 1.0, 0.0
+        first_row = (1.0, 0.0)
         rhs[0] = start_tangent
     if end_tangent is None:
-        diagonal[-1] = 2.0
+        last_row = (2.0, 1.0)
         rhs[-1] = 3.0 * (points[-1] - points[-2])
     else:
-        diagonal[-1], lower[-1] = 1.0, 0.0
+        last_row = (1.0, 0.0)
         rhs[-1] = end_tangent
-    return solve_tridiagonal(lower, diagonal, upper, rhs)
+
+    # Any solution of the interior rows, then the two homogeneous solutions that decay from
+    # either end, mixed so that the first and last rows hold too.
+    particular = _decay_inverse(rhs.T).T
+    from_start = _edge_decay(n)
+    from_end = from_start[::-1]
+
+    def end_rows(x: np.ndarray) -> np.ndarray:
+        first = first_row[0] * x[0] + first_row[1] * x[1]
+        last = last_row[0] * x[-1] + last_row[1] * x[-2]
+        return np.stack([first, last])
+
+    system = np.stack([end_rows(from_start), end_rows(from_end)], axis=1)  # (2, 2)
+    residual = np.stack([rhs[0], rhs[-1]]) - end_rows(particular)  # (2, dim)
+    weights = np.linalg.solve(system, residual)  # (2, dim)
+    reach = min(n, 2 * _TAPS)
+    tangents = particular
+    tangents[:reach] += from_start[:reach, None] * weights[0]
+    tangents[n - reach :] += from_end[n - reach :, None] * weights[1]
+    return tangents

@@ -20,6 +20,17 @@ def pytest_configure(config: pytest.Config) -> None:
     np.seterr(all="raise")
 
 
+def pytest_addoption(parser: pytest.Parser) -> None:
+    # Read by tests/gpu/conftest_references.py; registered here because pytest honours
+    # pytest_addoption only in conftest files loaded at start-up.
+    parser.addoption(
+        "--regenerate-references",
+        action="store_true",
+        default=False,
+        help="rewrite the reference images under tests/gpu/reference/ instead of comparing",
+    )
+
+
 def _in_ci() -> bool:
     return os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
