@@ -1,0 +1,47 @@
+"""viewer — scenes of splines, drawn by the GPU pipeline offscreen or in a window.
+
+Examples
+--------
+>>> import viewer
+>>> scene = viewer.Scene.demo()
+>>> image = viewer.render(scene, size=(400, 300))   # PIL.Image, no window needed
+>>> image.size
+(400, 300)
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .points_io import load_points
+from .render import Renderer, render
+from .scene import Animation, Camera, CurveSpec, Overlays, Scene, SceneError, parse_color
+
+if TYPE_CHECKING:
+    from os import PathLike
+
+
+def show(scene: Scene, path: str | PathLike[str] | None = None) -> None:
+    """Open the interactive window on ``scene`` (saved to ``path`` with Ctrl+S).
+
+    Needs a display (X11; Xvfb works). The window module is imported here, on first use,
+    so that importing ``viewer`` never needs glfw or a display.
+    """
+    from .window import show as show_window
+
+    show_window(scene, path)
+
+
+__all__ = [
+    "Animation",
+    "Camera",
+    "CurveSpec",
+    "Overlays",
+    "Renderer",
+    "Scene",
+    "SceneError",
+    "load_points",
+    "parse_color",
+    "render",
+    "show",
+]
