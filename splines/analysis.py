@@ -40,7 +40,7 @@ _GL_WEIGHTS = _GL_WEIGHTS / 2.0
 
 # Target accuracy of the adaptive length quadrature, relative to the total length.
 # NB: far below the 1e-6 the API promises, so arc-length inversion has room to spare.
-_LENGTH_RTOL = 1e-11
+_LENGTH_RTOL = 1e-9
 # Deepest bisection of a segment (intervals of width 2**-_MAX_DEPTH): reached only next
 # to a cusp of a planar curve, where |P'| has a kink and converges like h².
 _MAX_DEPTH = 48
@@ -293,20 +293,43 @@ def _curvature(
 
 
 def _speed_integral(
-    derivative: np.ndarray, segment: np.ndarray, lo: np.ndarray, hi: np.ndarray
+    squared_speed: np.ndarray, segment: np.ndarray, lo: np.ndarray, hi: np.ndarray
 ) -> np.ndarray:
-    """Gauss–Legendre estimate of ∫ |P'(u)| du over [lo, hi] of each listed segment."""
+    """Gauss–Legendre estimate of ∫ |P'(u)| du over [lo, hi] of each listed segment.
+
+    ``squared_speed`` (segments, 5) holds the quartic ``|P'(u)|²``, highest power first
+    (see :func:`_squared_speed`): five numbers per interval instead of the 3·dim of P'.
+    """
     width = hi - lo
     u = lo[:, None] + width[:, None] * _GL_NODES  # (intervals, nodes)
-    a3, b2, c1 = (derivative[segment, row][:, None, :] for row in range(3))
-    velocity = (a3 * u[..., None] + b2) * u[..., None] + c1  # (intervals, nodes, dim)
-    speed = np.sqrt(np.einsum("ijk,ijk->ij", velocity, velocity))
-    return width * (speed @ _GL_WEIGHTS)
+    quartic = squared_speed[segment]
+    value = quartic[:, 0, None] * u
+    for power in range(1, 4):
+        value += quartic[:, power, None]
+        value *= u
+    value += quartic[:, 4, None]
+    # NB: rounding can leave a vanishing quartic a hair below zero.
+    np.maximum(value, 0.0, out=value)
+    return width * (np.sqrt(value, out=value) @ _GL_WEIGHTS)
 
 
-def _derivative_coeffs(coeffs: np.ndarray) -> np.ndarray:
-    """Rows [3a, 2b, c] of P'(u) = 3a u² + 2b u + c, shape (segments, 3, dim)."""
-    return coeffs[:, :3] * np.array([3.0, 2.0, 1.0])[None, :, None]
+def _squared_speed(coeffs: np.ndarray) -> np.ndarray:
+    """Coefficients (segments, 5), highest power first, of |P'(u)|² = |3a u² + 2b u + c|²."""
+    a3, b2, c1 = 3.0 * coeffs[:, 0], 2.0 * coeffs[:, 1], coeffs[:, 2]
+
+    def dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.einsum("ij,ij->i", x, y)
+
+    return np.stack(
+        [
+            dot(a3, a3),
+            2.0 * dot(a3, b2),
+            dot(b2, b2) + 2.0 * dot(a3, c1),
+            2.0 * dot(b2, c1),
+            dot(c1, c1),
+        ],
+        axis=1,
+    )
 
 
 def _length_intervals(
@@ -326,7 +349,7 @@ def _length_intervals(
         The accepted intervals sorted by segment then ``lo``, and the length of each
         (the two-half estimate).
     """
-    derivative = _derivative_coeffs(coeffs)
+    derivative = _squared_speed(coeffs)
     segments = coeffs.shape[0]
     segment = np.arange(segments)
     lo = np.zeros(segments)
@@ -359,7 +382,7 @@ def _length_intervals(
 
 
 def segment_lengths(coeffs: np.ndarray) -> np.ndarray:
-    """Arc length of every segment, to about 1e-11 of the total length.
+    """Arc length of every segment, to about 1e-9 of the total length or better.
 
     Adaptive Gauss–Legendre quadrature of the speed ``|P'(u)|``, vectorized over all
     segments (see :func:`arc_length`).
@@ -385,7 +408,7 @@ def segment_lengths(coeffs: np.ndarray) -> np.ndarray:
 
 
 def arc_length(coeffs: np.ndarray) -> float:
-    """Total arc length of a piecewise cubic, to about 1e-11 relative.
+    """Total arc length of a piecewise cubic, to about 1e-9 relative or better.
 
     Each segment's speed ``|P'(u)|`` is integrated with an 8-node Gauss–Legendre rule on
     an adaptive partition: an interval is bisected until its whole and two-half estimates
@@ -419,7 +442,7 @@ def arc_length_parameters(coeffs: np.ndarray, count: int) -> np.ndarray:
     :func:`arc_length`; each target length falls in one interval, where
     ``s(u) = s(lo) + ∫_lo^u |P'|`` is inverted by Newton iterations (derivative: the speed),
     safeguarded by bisection on the interval's bracket, all targets at once. The points
-    are equally spaced to about 1e-10 of the total length. A curve of zero length gives
+    are equally spaced to about 1e-9 of the total length. A curve of zero length gives
     parameters equally spaced in ``t``.
 
     Parameters
@@ -460,7 +483,7 @@ def arc_length_parameters(coeffs: np.ndarray, count: int) -> np.ndarray:
     span = length[interval]
     fraction = np.divide(wanted, span, out=np.zeros_like(wanted), where=span > 0)
     u = u_lo + fraction * (u_hi - u_lo)
-    derivative = _derivative_coeffs(c)
+    derivative = _squared_speed(c)
     start = lo[interval]
     for _ in range(60):
         residual = _speed_integral(derivative, k, start, u) - wanted
@@ -631,7 +654,7 @@ def _initial_normal(coeffs3: np.ndarray, planar_2d: bool, tangent: np.ndarray) -
     if planar_2d:
         return np.array([-tangent[1], tangent[0], 0.0])
     control = _bezier_points(coeffs3).reshape(-1, 3)
-    _, singular, axes = np.linalg.svd(control - control.mean(axis=0))
+    _, singular, axes = np.linalg.svd(control - control.mean(axis=0), full_matrices=False)
     largest = singular[0] if singular[0] > 0 else 1.0
     candidate = None
     if singular[1] > 1e-12 * largest and singular[2] <= 1e-9 * largest:
@@ -700,8 +723,9 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
 
     The frame is carried from ``t = 0`` along the curve by the double-reflection method
     (Wang, Jüttler, Zheng, Liu 2008, "Computation of rotation minimizing frames"), over
-    the caller's parameters merged with ``16 · segments + 1`` evenly spaced ones, so a
-    frame at ``t`` does not depend on which other parameters were asked for. All step
+    the caller's parameters merged with the evenly spaced ``k / 16`` up to the largest
+    ``t`` asked for, so a frame at ``t`` does not depend on which other parameters were
+    asked for. All step
     rotations are built at once; their composition, a recurrence, runs as a blocked
     parallel-prefix product of 3×3 matrices (a few batched matmuls, no loop per sample).
     The frame does not twist about the tangent and does not flip where the curvature
@@ -742,6 +766,7 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     coeffs3 = c if dim == 3 else np.concatenate([c, np.zeros((segments, 4, 1))], axis=2)
 
     grid = np.linspace(0.0, segments, _RMF_STEPS_PER_SEGMENT * segments + 1)
+    grid = grid[grid <= requested.max()]  # the frame at t depends on [0, t] only
     merged = np.concatenate([grid, requested])
     order = np.argsort(merged, kind="stable")
     k, u = _split_parameter(merged[order], segments)
