@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import importlib
 import os
 from pathlib import Path
 
@@ -10,9 +11,11 @@ import moderngl
 import numpy as np
 import pytest
 
-from viewer import render as render_module
 from viewer.render import Renderer, render
 from viewer.scene import Camera, CurveSpec, Overlays, Scene
+
+# NB: the attribute `viewer.render` is the function (DESIGN's API); this is the module.
+render_module = importlib.import_module("viewer.render")
 
 os.environ.setdefault("LP_NUM_THREADS", "2")  # repeatable llvmpipe; read at context creation
 
