@@ -533,3 +533,43 @@ def test_hull_errors():
 
 def test_module_exports():
     assert set(analysis.__all__) >= {"continuity", "frames", "convex_hull", "arc_length"}
+
+
+# -- through the public API of the kinds -------------------------------------------------
+
+
+def test_kinds_report_their_textbook_continuity():
+    import splines as sp
+
+    points = np.random.default_rng(11).uniform(0, 10, (7, 3))
+    assert {str(j) for j in sp.NaturalCubicSpline(points).continuity()} == {"C2/G2"}
+    closed = sp.NaturalCubicSpline(points, closed=True).continuity()
+    assert [j.index for j in closed] == list(range(7))
+    assert {str(j) for j in closed} == {"C2/G2"}
+    assert {str(j) for j in sp.BSpline(points).continuity()} == {"C2/G2"}
+    catmull = sp.CatmullRomSpline(points).continuity()
+    assert {(j.parametric, j.geometric) for j in catmull} == {(1, 1)}
+    kb = sp.KochanekBartelsSpline(points, continuity=0.4).continuity()
+    assert {(j.parametric, j.geometric) for j in kb} == {(0, 0)}
+    tangents = np.random.default_rng(12).normal(size=(7, 3))
+    scaled = sp.HermiteSpline(points, tangents_in=tangents, tangents_out=3.0 * tangents)
+    assert {(j.parametric, j.geometric) for j in scaled.continuity()} == {(0, 1)}
+
+
+def test_kinds_arc_length_sampling_and_closest_point():
+    import splines as sp
+
+    curve = sp.CatmullRomSpline(np.random.default_rng(13).uniform(0, 10, (6, 2)), alpha=0.5)
+    coeffs = curve.coefficients()
+    total = sum(quad_length(coeffs, k) for k in range(curve.segments))
+    assert curve.arc_length() == pytest.approx(total, rel=1e-10)
+    t = curve.arc_length_parameters(9)
+    np.testing.assert_allclose(curve.sample_by_arc_length(9), curve(t), atol=1e-12)
+    travelled = [quad_length_to(coeffs, float(x)) for x in t]
+    np.testing.assert_allclose(travelled, np.linspace(0, total, 9), rtol=0, atol=1e-9 * total)
+    q = np.array([4.0, 6.0])
+    t_near, point = curve.closest_point(q)
+    assert np.linalg.norm(point - q) == pytest.approx(reference_closest(coeffs, q), abs=1e-9)
+    tangent, normal, binormal = curve.frames(np.linspace(0, curve.segments, 11))
+    assert tangent.shape == normal.shape == binormal.shape == (11, 3)
+    np.testing.assert_allclose(binormal[:, 2], 1.0, atol=1e-15)
