@@ -1,0 +1,333 @@
+"""Vector export: a scene as an SVG document of cubic Bezier paths.
+
+Every kind is converted exactly to cubic Bezier form by ``curve.to_bezier()`` (a 4×4 basis
+change per segment, done in :mod:`splines`), and the control points are projected to
+pixels by the scene's camera:
+
+- **2D** cameras are an affine map (orthographic, :func:`viewer.camera.view_projection`),
+  and an affine image of a cubic Bezier is the Bezier of the mapped control points, so
+  the SVG path *is* the curve, not an approximation of it.
+- **3D** cameras use a perspective projection, which is not affine: the projection of a
+  cubic is a rational curve, not a cubic. Each segment is therefore split (exactly, in 3D)
+  into equal pieces, and each piece's projected control points make one SVG cubic; the
+  number of pieces is doubled until the SVG cubic stays within
+  :data:`PERSPECTIVE_TOLERANCE_PX` of the true projection at interior test parameters.
+  Pieces with a control point behind the eye are left out.
+
+Looks follow :class:`viewer.render.OverlayStyle`, layer for layer as the GL renderer draws
+them (background, dashed convex hulls, control graphs, curves, tangent handles, control
+points), with widths in pixels: the SVG opens at the image size in browsers and in vector
+editors (Inkscape, Illustrator) and rasterizes to our own render within a few grey levels.
+
+Example
+-------
+>>> from viewer.scene import Scene
+>>> text = scene_to_svg(Scene.demo())
+>>> text.startswith("<?xml") and text.count("<path") > 6
+True
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+import splines
+from viewer.camera import project_to_pixels, view_projection
+from viewer.render import OverlayStyle
+from viewer.scene import parse_color
+
+__all__ = ["PERSPECTIVE_TOLERANCE_PX", "scene_to_svg", "write_svg", "bezier_pixels"]
+
+#: Largest allowed distance, in pixels, between an SVG cubic and the true perspective
+#: projection of the piece of curve it stands for (3D cameras only).
+PERSPECTIVE_TOLERANCE_PX = 0.05
+
+_MAX_PIECES_PER_SEGMENT = 256
+# NB: interior parameters where a projected piece is compared with the true projection.
+_TEST_U = np.array([0.25, 0.5, 0.75])
+
+
+def _split_bezier(control: np.ndarray, pieces: int) -> np.ndarray:
+    """Split cubic Beziers ``(segments, 4, dim)`` into ``pieces`` equal parameter ranges each.
+
+    Returns ``(segments * pieces, 4, dim)``, pieces of one segment consecutive; exact.
+    """
+    edges = np.linspace(0.0, 1.0, pieces + 1)
+    a, b = edges[:-1], edges[1:]
+    # NB: blossoming: control point j of the piece [a, b] is the curve's blossom at
+    # (3 - j) copies of a and j copies of b.
+    args = np.stack([np.stack([a, a, a]), np.stack([a, a, b]), np.stack([a, b, b]),
+                     np.stack([b, b, b])])  # (4 piece points, 3 arguments, pieces)
+    x, y, z = args[:, 0], args[:, 1], args[:, 2]
+    weights = np.stack([
+        (1 - x) * (1 - y) * (1 - z),
+        x * (1 - y) * (1 - z) + (1 - x) * y * (1 - z) + (1 - x) * (1 - y) * z,
+        x * y * (1 - z) + x * (1 - y) * z + (1 - x) * y * z,
+        x * y * z,
+    ])  # (4 original points, 4 piece points, pieces)
+    pieces_points = np.einsum("opn,sod->snpd", weights, control)
+    return pieces_points.reshape(-1, 4, control.shape[2])
+
+
+def _to_svg_pixels(points: np.ndarray, mvp: np.ndarray, size: tuple[int, int]
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Scene points ``(n, dim)`` to SVG pixels (y down) and their clip w."""
+    pixels, clip_w = project_to_pixels(points, mvp, size)
+    pixels[:, 1] = size[1] - pixels[:, 1]
+    return pixels, clip_w
+
+
+def bezier_pixels(curve: Any, camera: Any, size: Sequence[int]) -> np.ndarray:
+    """Cubic Bezier control points of ``curve`` in SVG pixels, ``(pieces, 4, 2)``.
+
+    Parameters
+    ----------
+    curve : splines.Curve
+    camera : viewer.scene.Camera
+    size : (width, height)
+        Image size in pixels; x right, y down from the top-left corner as SVG has it.
+
+    Returns
+    -------
+    ndarray, shape (pieces, 4, 2)
+        2D cameras: exactly one piece per segment, the exact image of the curve. 3D: each
+        segment split until within :data:`PERSPECTIVE_TOLERANCE_PX` (see module docs);
+        pieces reaching behind the eye are dropped.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> from viewer.scene import Camera
+    >>> c = sp.BezierSpline([[0, 0], [0, 100], [100, 100], [100, 0]])
+    >>> bezier_pixels(c, Camera(bounds=(0, 0, 100, 100)), (100, 100))[0].tolist()
+    [[0.0, 100.0], [0.0, 0.0], [100.0, 0.0], [100.0, 100.0]]
+    """
+    width, height = (int(v) for v in size)
+    mvp = view_projection(camera, (width, height))
+    control = curve.to_bezier()
+    dim = control.shape[2]
+    if camera.mode == "2d":
+        pixels, _ = _to_svg_pixels(control.reshape(-1, dim), mvp, (width, height))
+        return pixels.reshape(-1, 4, 2)
+    pieces = 1
+    while True:
+        split = _split_bezier(control, pieces)
+        pixels, clip_w = _to_svg_pixels(split.reshape(-1, dim), mvp, (width, height))
+        in_front = (clip_w.reshape(-1, 4) > 0).all(axis=1)
+        pixels = pixels.reshape(-1, 4, 2)
+        if pieces >= _MAX_PIECES_PER_SEGMENT:
+            return pixels[in_front]
+        bernstein = splines.blending_functions("bezier", _TEST_U)  # (3, 4)
+        svg_points = np.einsum("uk,pkd->pud", bernstein, pixels)
+        true_scene = np.einsum("uk,pkd->pud", bernstein, split)
+        true_pixels, true_w = _to_svg_pixels(true_scene.reshape(-1, dim), mvp, (width, height))
+        error = np.linalg.norm(svg_points.reshape(-1, 2) - true_pixels, axis=1)
+        usable = np.repeat(in_front, len(_TEST_U)) & (true_w > 0)
+        if not usable.any() or error[usable].max() <= PERSPECTIVE_TOLERANCE_PX:
+            return pixels[in_front]
+        pieces *= 2
+
+
+def _number_format(count: int, template: str) -> str:
+    return template * count
+
+
+def _path_data(pieces: np.ndarray, closed: bool) -> str:
+    """``M x,y C ...`` for consecutive Bezier pieces, a new ``M`` wherever pieces do not meet."""
+    if len(pieces) == 0:
+        return ""
+    starts = pieces[:, 0]
+    previous_ends = np.roll(pieces[:, 3], 1, axis=0)
+    breaks = np.ones(len(pieces), dtype=bool)
+    breaks[1:] = np.linalg.norm(starts[1:] - previous_ends[1:], axis=1) > 1e-6
+    flat = pieces[:, 1:].reshape(len(pieces), 6)
+    # NB: one formatting call per run of joined pieces (not per point): the templates are
+    # repeated and filled from the flattened array at once.
+    run_starts = np.flatnonzero(breaks)
+    run_ends = np.append(run_starts[1:], len(pieces))
+    parts = []
+    for first, stop in zip(run_starts.tolist(), run_ends.tolist(), strict=True):
+        count = stop - first
+        x, y = starts[first].tolist()
+        parts.append(f"M{x:.3f},{y:.3f}")
+        parts.append(_number_format(count, "C%.3f,%.3f %.3f,%.3f %.3f,%.3f")
+                     % tuple(flat[first:stop].ravel().tolist()))
+    closes = closed and len(run_starts) == 1 and np.linalg.norm(
+        pieces[-1, 3] - pieces[0, 0]) <= 1e-6
+    return "".join(parts) + ("Z" if closes else "")
+
+
+def _polyline_data(pixels: np.ndarray, closed: bool) -> str:
+    if len(pixels) < 2:
+        return ""
+    x, y = pixels[0].tolist()
+    head = f"M{x:.3f},{y:.3f}"
+    rest = _number_format(len(pixels) - 1, "L%.3f,%.3f") % tuple(pixels[1:].ravel().tolist())
+    return head + rest + ("Z" if closed else "")
+
+
+def _paint(rgba: Sequence[float], prefix: str) -> str:
+    r, g, b, a = (float(c) for c in rgba)
+    hex_color = "#" + "".join(f"{int(round(c * 255)):02x}" for c in (r, g, b))
+    opacity = f' {prefix}-opacity="{a:.4g}"' if a < 1 else ""
+    return f'{prefix}="{hex_color}"{opacity}'
+
+
+def _stroke(rgba: Sequence[float], width: float, dash: Sequence[float] | None = None) -> str:
+    dash_text = f' stroke-dasharray="{dash[0]:g} {dash[1]:g}"' if dash else ""
+    return (f'fill="none" {_paint(rgba, "stroke")} stroke-width="{width:g}" '
+            f'stroke-linecap="round" stroke-linejoin="round"{dash_text}')
+
+
+def _circles(pixels: np.ndarray, diameter: float, rgba: Sequence[float]) -> str:
+    if len(pixels) == 0:
+        return ""
+    template = '<circle cx="%.3f" cy="%.3f" r="' + f'{diameter / 2:g}' + '"/>'
+    body = _number_format(len(pixels), template) % tuple(pixels.ravel().tolist())
+    return f'<g {_paint(rgba, "fill")} stroke="none">{body}</g>'
+
+
+def _visible(pixels: np.ndarray, clip_w: np.ndarray) -> np.ndarray:
+    return pixels[clip_w > 0]
+
+
+def scene_to_svg(scene: Any, size: Sequence[int] | None = None) -> str:
+    """The scene as SVG text (UTF-8 XML), at ``size`` pixels (default ``scene.size``).
+
+    Parameters
+    ----------
+    scene : viewer.scene.Scene
+    size : (width, height), optional
+
+    Returns
+    -------
+    str
+        A standalone SVG 1.1 document: ``width``/``height`` in px and a matching
+        ``viewBox``, one ``<path>`` of cubic Bezier commands per curve (with its colour,
+        opacity and width in px), dashed ``stroke-dasharray`` hulls, control graphs as
+        polylines, control points as circles.
+
+    Raises
+    ------
+    ValueError
+        A curve cannot be built (``spec.to_curve()``), or ``size`` is not two positive
+        integers.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> 'viewBox="0 0 300 200"' in scene_to_svg(Scene.demo(), size=(300, 200))
+    True
+    """
+    width, height = (int(v) for v in (scene.size if size is None else size))
+    if width <= 0 or height <= 0:
+        raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
+    style = OverlayStyle()
+    viewport = (width, height)
+    mvp = view_projection(scene.camera, viewport)
+    curves = [spec.to_curve() for spec in scene.curves]
+    colors = [parse_color(spec.color) for spec in scene.curves]
+    overlays = scene.overlays
+    background = parse_color(scene.background)
+    body: list[str] = [
+        f'<rect width="{width}" height="{height}" {_paint(background[:3] + (1.0,), "fill")}/>'
+    ]
+
+    if overlays.convex_hull:
+        group = []
+        for curve, color in zip(curves, colors, strict=True):
+            pixels, clip_w = _to_svg_pixels(curve.points, mvp, viewport)
+            pixels = _visible(pixels, clip_w)
+            if len(pixels) < 3:
+                continue
+            # NB: the hull of the projected keys, in y-up order (SVG flips y, which only
+            # reverses the orientation), as the GL renderer draws it.
+            hull = splines.convex_hull(pixels * [1.0, -1.0])
+            if len(hull) < 3:
+                continue
+            hull_color = (*color[:3], color[3] * style.hull_alpha)
+            group.append(f'<path d="{_polyline_data(pixels[hull], True)}" '
+                         f'{_stroke(hull_color, style.hull_width, style.hull_dash)}/>')
+        body.append('<g id="convex-hulls">' + "".join(group) + "</g>")
+    if overlays.control_graph:
+        group = []
+        for curve in curves:
+            pixels, clip_w = _to_svg_pixels(curve.points, mvp, viewport)
+            if (clip_w > 0).all():
+                group.append(f'<path d="{_polyline_data(pixels, curve.closed)}" '
+                             f'{_stroke(style.control_graph_color, style.control_graph_width)}/>')
+        body.append('<g id="control-graphs">' + "".join(group) + "</g>")
+
+    group = []
+    for spec, curve, color in zip(scene.curves, curves, colors, strict=True):
+        pieces = bezier_pixels(curve, scene.camera, viewport)
+        name = f" data-name={quoteattr(spec.name)}" if spec.name else ""
+        group.append(f'<path{name} data-kind="{spec.kind}" d="{_path_data(pieces, curve.closed)}" '
+                     f'{_stroke(color, float(spec.width))}/>')
+    body.append('<g id="curves">' + "".join(group) + "</g>")
+
+    if overlays.tangents:
+        group = []
+        for curve in curves:
+            tangents_in = getattr(curve, "tangents_in", None)
+            tangents_out = getattr(curve, "tangents_out", None)
+            if tangents_in is None or tangents_out is None:
+                continue
+            # Bezier handles, as the renderer draws them: key -> key ± tangent / 3.
+            points, segment = curve.points, np.arange(curve.segments)
+            start_keys, end_keys = segment % len(points), (segment + 1) % len(points)
+            starts = np.concatenate([points[start_keys], points[end_keys]])
+            ends = np.concatenate([points[start_keys] + tangents_out[start_keys] / 3,
+                                   points[end_keys] - tangents_in[end_keys] / 3])
+            a, wa = _to_svg_pixels(starts, mvp, viewport)
+            b, wb = _to_svg_pixels(ends, mvp, viewport)
+            keep = (wa > 0) & (wb > 0)
+            segments = np.concatenate([a[keep], b[keep]], axis=1)
+            data = _number_format(len(segments), "M%.3f,%.3f L%.3f,%.3f") % tuple(
+                segments.ravel().tolist())
+            group.append(f'<path d="{data}" '
+                         f'{_stroke(style.tangent_color, style.tangent_width)}/>')
+            group.append(_circles(b[keep], style.tangent_tip_diameter, style.tangent_color))
+        body.append('<g id="tangents">' + "".join(group) + "</g>")
+    if overlays.control_points and curves:
+        pixels = np.concatenate([_visible(*_to_svg_pixels(c.points, mvp, viewport))
+                                 for c in curves])
+        body.append('<g id="control-points">'
+                    + _circles(pixels, style.point_diameter, style.point_rim_color)
+                    + _circles(pixels, style.point_fill_diameter, style.point_fill_color)
+                    + "</g>")
+
+    note = ""
+    if scene.camera.mode == "3d":
+        note = (f"<!-- 3D camera: each cubic is split until its perspective projection is "
+                f"within {PERSPECTIVE_TOLERANCE_PX} px of the SVG cubics -->\n")
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{width}px" '
+        f'height="{height}px" viewBox="0 0 {width} {height}">\n'
+        "<!-- made by splineview: curves are exact cubic Bezier paths (curve.to_bezier()) -->\n"
+        + note + "\n".join(body) + "\n</svg>\n"
+    )
+
+
+def write_svg(scene: Any, path: str | os.PathLike[str], size: Sequence[int] | None = None
+              ) -> None:
+    """Write :func:`scene_to_svg` to ``path`` (UTF-8).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from viewer.scene import Scene
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "demo.svg"
+    >>> write_svg(Scene.demo(), target)
+    >>> target.read_text().count("<circle") >= 42
+    True
+    """
+    text = scene_to_svg(scene, size)
+    with open(os.fspath(path), "w", encoding="utf-8") as file:
+        file.write(text)
