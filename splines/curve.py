@@ -85,7 +85,29 @@ class Curve:
         return geometry
 
     def _geometry(self) -> np.ndarray:
-        return self.key_points[self.patch_indices()]
+        """``key_points[patch_indices()]`` for the four-point kinds, as a strided copy.
+
+        Their patches are windows of four consecutive keys (mod m) at a constant stride, so
+        the keys they cover are laid out once in order and viewed as overlapping windows:
+        a plain copy instead of a gather of every (segment, 4) index.
+        """
+        keys = self.key_points
+        patches = self.patch_indices()
+        count, dim = keys.shape
+        segments = len(patches)
+        stride = int(patches[1, 0] - patches[0, 0]) % count if segments > 1 else 1
+        first = int(patches[0, 1]) - 1  # -1 when the first window wraps (closed curves)
+        run = np.ascontiguousarray(
+            keys[np.arange(first, first + stride * (segments - 1) + 4) % count]
+        )
+        step = run.itemsize
+        windows = np.lib.stride_tricks.as_strided(
+            run,
+            shape=(segments, 4, dim),
+            strides=(stride * dim * step, dim * step, step),
+            writeable=False,
+        )
+        return windows.copy()
 
     def coefficients(self) -> np.ndarray:
         """Power-basis coefficients ``M · G`` of every segment, ``(segments, 4, dim)``.

@@ -406,3 +406,14 @@ def test_clamped_ends_for_local_kinds():
 def test_natural_ends_have_zero_second_derivative(kind):
     curve = make(kind, random_points(12, 7, 3))
     np.testing.assert_allclose(curve.evaluate([0.0, 6.0], nu=2), 0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("kind", ["cardinal", "catmull-rom", "bezier", "b-spline"])
+@pytest.mark.parametrize("closed", [False, True])
+def test_four_point_geometry_is_the_patch_windows(kind, closed):
+    n = 9 if kind == "bezier" and closed else 10
+    curve = sp.KINDS[kind](random_points(2, n, 2), closed=closed)
+    np.testing.assert_array_equal(curve.geometry(), curve.key_points[curve.patch_indices()])
+    if kind == "b-spline" and not closed:
+        plain = sp.BSpline(random_points(2, n, 2), ends="open")
+        np.testing.assert_array_equal(plain.geometry(), plain.key_points[plain.patch_indices()])
