@@ -213,6 +213,16 @@ class ProgressBar:
             self.stream.flush()
 
 
+def _mp4_writer() -> Any:
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise ValueError(
+            "MP4 output needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)"
+        ) from None
+    return imageio_ffmpeg
+
+
 def write_frames(frames: list[Image.Image], path: str, fps: float) -> None:
     """Save RGB frames as an endlessly looping GIF (Pillow) or, for ``.mp4``, a video.
 
@@ -227,12 +237,7 @@ def write_frames(frames: list[Image.Image], path: str, fps: float) -> None:
                        loop=0, optimize=False, disposal=1)
         return
     if suffix == ".mp4":
-        try:
-            import imageio_ffmpeg
-        except ImportError:
-            raise ValueError(
-                "MP4 output needs imageio-ffmpeg: pip install imageio-ffmpeg "
-                "(or write a .gif)") from None
+        imageio_ffmpeg = _mp4_writer()
         width, height = frames[0].size
         # NB: H.264 in yuv420p wants even sides; pad by one pixel where needed.
         even = (width + width % 2, height + height % 2)
@@ -299,8 +304,11 @@ def animate(
     if not (np.isfinite(fps) and fps > 0):
         raise ValueError(f"fps: expected a positive number, got {fps!r}")
     target = os.fspath(path)
-    if os.path.splitext(target)[1].lower() not in (".gif", ".mp4"):
+    suffix = os.path.splitext(target)[1].lower()
+    if suffix not in (".gif", ".mp4"):
         raise ValueError(f"{target}: expected a .gif or .mp4 file name")
+    if suffix == ".mp4":
+        _mp4_writer()     # before the work: fail early when no video writer is installed
     curve = _animated_curve(scene)
     _, positions, tangents = marker_stops(curve, frames)
     image_size = tuple(int(v) for v in (scene.size if size is None else size))

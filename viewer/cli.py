@@ -1,0 +1,385 @@
+"""The ``splineview`` command line (also ``python -m viewer``).
+
+::
+
+    splineview [SCENE]                          the window (offscreen PNG without a display)
+    splineview render [SCENE] -o out.png --size 1024x768
+    splineview export SCENE -o out.svg
+    splineview animate SCENE -o out.gif --frames 60 --fps 30
+    splineview basis KIND [--tension T --bias B --continuity C] -o basis.png
+    splineview compare SCENE [--kinds a,b,c | --tensions 0,0.5,1] -o compare.png
+    splineview check SCENE
+
+SCENE is a scene file (JSON, ``docs/scene-format.md``) or a points file (``.csv``,
+``.tsv``, ``.txt``, ``.npy``; ``--kind`` picks the curve kind, default catmull-rom).
+Without SCENE, ``render`` and the window use the built-in demo scene.
+
+Exit codes: 0 success; 1 ``check`` found a curve below its declared minimum continuity;
+2 a user error — unreadable or invalid file, bad option, no OpenGL — reported as one line
+on stderr, never a traceback.
+
+Example
+-------
+>>> main(["basis", "cardinal", "--tension", "0.5", "-o", "basis.png"])  # doctest: +SKIP
+wrote basis.png (800 × 500)
+0
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["main", "build_parser", "load_scene", "parse_size", "EXIT_USAGE"]
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_USAGE = 0, 1, 2
+
+COMMANDS = ("render", "export", "animate", "basis", "compare", "check")
+DEFAULT_WINDOW_OUTPUT = "splineview-demo.png"
+
+
+class _UserError(Exception):
+    """A problem the user can fix; reported as one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad option in one line (plus its usage) with exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"1024x768"`` → ``(1024, 768)``.
+
+    Examples
+    --------
+    >>> parse_size("640x480")
+    (640, 480)
+    """
+    parts = text.lower().replace("×", "x").split("x")
+    try:
+        width, height = (int(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT in pixels (e.g. 1024x768), got {text!r}") from None
+    if not (0 < width <= 16384 and 0 < height <= 16384):
+        raise argparse.ArgumentTypeError(
+            f"expected sides of 1 to 16384 pixels, got {text!r}")
+    return width, height
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
+    return value
+
+
+def _word_list(text: str) -> list[str]:
+    return [word.strip() for word in text.split(",") if word.strip()]
+
+
+def _number_list(text: str) -> list[float]:
+    return [_finite(word) for word in _word_list(text)]
+
+
+def _kinds() -> tuple[str, ...]:
+    from viewer.scene import KINDS
+
+    return KINDS
+
+
+def load_scene(path: str | None, kind: str | None = None) -> Any:
+    """The scene named on the command line: a scene file, a points file, or the demo.
+
+    Parameters
+    ----------
+    path : str or None
+        None gives :meth:`viewer.scene.Scene.demo`.
+    kind : str, optional
+        The curve kind for a points file (default ``catmull-rom``); an error with a scene
+        file, whose curves name their own kinds.
+
+    Raises
+    ------
+    viewer.scene.SceneError, ValueError
+        Invalid file (the message names the file and place).
+
+    Examples
+    --------
+    >>> len(load_scene(None).curves)
+    6
+    """
+    from viewer.points_io import is_points_file, load_points
+    from viewer.scene import Scene
+
+    if path is None:
+        if kind is not None:
+            raise _UserError("--kind is for points files; no SCENE was given")
+        return Scene.demo()
+    if is_points_file(path):
+        return Scene.from_points(load_points(path), kind=kind or "catmull-rom")
+    if kind is not None:
+        raise _UserError(f"--kind is for points files (.csv, .tsv, .txt, .npy); {path} is a "
+                         "scene file whose curves name their kinds")
+    return Scene.load(path)
+
+
+def _default_output(path: str | None, suffix: str, extra: str = "") -> str:
+    stem = Path(path).stem if path else "demo"
+    return f"{stem}{extra}{suffix}"
+
+
+def _wrote(path: str, size: Sequence[int] | None = None) -> None:
+    detail = f" ({size[0]} × {size[1]})" if size else ""
+    print(f"wrote {path}{detail}")
+
+
+def _save_image(image: Any, path: str) -> None:
+    try:
+        image.save(path)
+    except ValueError as error:     # Pillow: unknown extension
+        raise _UserError(f"{path}: cannot write an image of this type ({error})") from None
+    _wrote(path, image.size)
+
+
+# ----------------------------------------------------------------------- commands
+
+
+def _command_render(args: argparse.Namespace) -> int:
+    from viewer.render import render
+
+    scene = load_scene(args.scene, args.kind)
+    image = render(scene, args.size)
+    _save_image(image, args.output or _default_output(args.scene, ".png"))
+    return EXIT_OK
+
+
+def _command_export(args: argparse.Namespace) -> int:
+    from viewer.export_svg import write_svg
+
+    scene = load_scene(args.scene, args.kind)
+    output = args.output or _default_output(args.scene, ".svg")
+    write_svg(scene, output, args.size)
+    _wrote(output, args.size or scene.size)
+    return EXIT_OK
+
+
+def _command_animate(args: argparse.Namespace) -> int:
+    from viewer.animate import animate
+
+    scene = load_scene(args.scene, args.kind)
+    output = args.output or _default_output(args.scene, ".gif")
+    positions = animate(scene, output, frames=args.frames, fps=args.fps, size=args.size,
+                        progress=sys.stderr)
+    print(f"wrote {output} ({len(positions)} frames at {args.fps:g} fps)")
+    return EXIT_OK
+
+
+_KIND_PARAMETERS = {
+    "cardinal": ("tension",),
+    "kochanek-bartels": ("tension", "bias", "continuity"),
+}
+
+
+def _command_basis(args: argparse.Namespace) -> int:
+    from viewer.plots import basis_plot
+
+    allowed = _KIND_PARAMETERS.get(args.kind, ())
+    parameters = {}
+    for name in ("tension", "bias", "continuity"):
+        value = getattr(args, name)
+        if value is None:
+            continue
+        if name not in allowed:
+            has = ", ".join(f"--{n}" for n in allowed) or "no parameters"
+            raise _UserError(f"--{name}: the {args.kind} basis takes {has}")
+        parameters[name] = value
+    image = basis_plot(args.kind, args.size or (800, 500), **parameters)
+    _save_image(image, args.output or f"basis-{args.kind}.png")
+    return EXIT_OK
+
+
+def _command_compare(args: argparse.Namespace) -> int:
+    from viewer.plots import compare_image
+
+    scene = load_scene(args.scene, args.kind)
+    image = compare_image(scene, kinds=args.kinds, tensions=args.tensions,
+                          panel_size=args.panel_size, columns=args.columns)
+    _save_image(image, args.output or _default_output(args.scene, ".png", "-compare"))
+    return EXIT_OK
+
+
+def _command_check(args: argparse.Namespace) -> int:
+    from viewer.check import check
+
+    return check(load_scene(args.scene, args.kind))
+
+
+def _display_available() -> bool:
+    """A display is named and glfw can initialise on it."""
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return False
+    try:
+        import glfw
+    except ImportError:
+        return False
+    try:
+        if not glfw.init():
+            return False
+    except Exception:  # noqa: BLE001 - glfw raises its own error types for a missing display
+        return False
+    glfw.terminate()
+    return True
+
+
+def _command_window(args: argparse.Namespace) -> int:
+    from viewer.points_io import is_points_file
+
+    scene = load_scene(args.scene, args.kind)
+    if _display_available():
+        from viewer.window import show
+
+        save_path = args.scene if args.scene and not is_points_file(args.scene) else None
+        show(scene, save_path)
+        return EXIT_OK
+    from viewer.render import render
+
+    output = args.output or DEFAULT_WINDOW_OUTPUT
+    image = render(scene)
+    _save_image(image, output)
+    what = args.scene or "the demo scene"
+    print(f"no display (DISPLAY/WAYLAND_DISPLAY unset or glfw cannot open one): rendered "
+          f"{what} offscreen to {output} instead of opening a window")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------- parsers
+
+
+def _add_scene(parser: argparse.ArgumentParser, optional: bool) -> None:
+    help_text = "scene file (.json) or points file (.csv/.tsv/.txt/.npy)"
+    if optional:
+        parser.add_argument("scene", nargs="?", metavar="SCENE",
+                            help=help_text + "; the built-in demo when left out")
+    else:
+        parser.add_argument("scene", metavar="SCENE", help=help_text)
+    parser.add_argument("--kind", choices=_kinds(), metavar="KIND",
+                        help="curve kind for a points file (default catmull-rom): "
+                        + ", ".join(_kinds()))
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
+    """The parser of the subcommands and the one of the bare ``splineview [SCENE]``."""
+    description = "GPU-rendered cubic splines: view, render, export, animate, plot, check."
+    parser = _Parser(prog="splineview", description=description,
+                     epilog="Run `splineview [SCENE]` with no command to open the window.")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    render = commands.add_parser("render", help="render a scene offscreen to an image")
+    _add_scene(render, optional=True)
+    render.add_argument("-o", "--output", help="image file (.png, .jpg ...)")
+    render.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    render.set_defaults(run=_command_render)
+
+    export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG)")
+    _add_scene(export, optional=False)
+    export.add_argument("-o", "--output", help="SVG file")
+    export.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    export.set_defaults(run=_command_export)
+
+    animate = commands.add_parser("animate", help="a marker travelling a curve: GIF or MP4")
+    _add_scene(animate, optional=False)
+    animate.add_argument("-o", "--output", help=".gif, or .mp4 with imageio-ffmpeg installed")
+    animate.add_argument("--frames", type=_positive_int, default=60, help="default 60")
+    animate.add_argument("--fps", type=_finite, default=30.0, help="default 30")
+    animate.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    animate.set_defaults(run=_command_animate)
+
+    basis = commands.add_parser("basis", help="plot a kind's four blending functions")
+    basis.add_argument("kind", choices=_kinds(), metavar="KIND", help=", ".join(_kinds()))
+    for name, who in (("tension", "cardinal, kochanek-bartels"),
+                      ("bias", "kochanek-bartels"), ("continuity", "kochanek-bartels")):
+        basis.add_argument(f"--{name}", type=_finite, help=who)
+    basis.add_argument("-o", "--output", help="image file (default basis-KIND.png)")
+    basis.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x500)")
+    basis.set_defaults(run=_command_basis)
+
+    compare = commands.add_parser("compare", help="the same keys under several kinds or "
+                                  "tensions, side by side")
+    _add_scene(compare, optional=False)
+    group = compare.add_mutually_exclusive_group()
+    group.add_argument("--kinds", type=_word_list, help="comma-separated kinds (default all)")
+    group.add_argument("--tensions", type=_number_list,
+                       help="comma-separated tensions of a cardinal spline")
+    compare.add_argument("-o", "--output", help="image file")
+    compare.add_argument("--panel-size", type=parse_size, default=(400, 300),
+                         help="WIDTHxHEIGHT per panel (default 400x300)")
+    compare.add_argument("--columns", type=_positive_int, help="panels per row (default ≤ 4)")
+    compare.set_defaults(run=_command_compare)
+
+    check = commands.add_parser("check", help="continuity of every joint; exit 1 when a "
+                                "curve's min_continuity is not met")
+    _add_scene(check, optional=False)
+    check.set_defaults(run=_command_check)
+
+    window = _Parser(prog="splineview", description="Open the interactive window on SCENE "
+                     f"(without a display: render it to {DEFAULT_WINDOW_OUTPUT}). Commands: "
+                     + ", ".join(COMMANDS) + " (splineview COMMAND --help).")
+    _add_scene(window, optional=True)
+    window.add_argument("-o", "--output",
+                        help=f"image file when there is no display (default "
+                        f"{DEFAULT_WINDOW_OUTPUT})")
+    window.set_defaults(run=_command_window)
+    return parser, window
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0, 1 for ``check``, 2 user error).
+
+    Examples
+    --------
+    >>> main(["check", "missing.json"])     # doctest: +SKIP
+    splineview: error: missing.json: cannot read: No such file or directory
+    2
+    """
+    from viewer.context import GLUnavailableError
+
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    parser, window = build_parser()
+    if arguments and (arguments[0] in COMMANDS or arguments[0] in ("-h", "--help")):
+        args = parser.parse_args(arguments)
+    else:
+        args = window.parse_args(arguments)
+    try:
+        return int(args.run(args))
+    except (_UserError, ValueError, OSError, GLUnavailableError) as error:
+        # NB: SceneError is a ValueError; its message already starts with the file name.
+        message = str(error) or type(error).__name__
+        if isinstance(error, OSError) and error.filename and error.strerror:
+            message = f"{error.filename}: {error.strerror}"
+        print(f"splineview: error: {' '.join(message.split())}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("splineview: interrupted", file=sys.stderr)
+        return 130
