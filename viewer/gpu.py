@@ -28,6 +28,7 @@ Example
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -325,7 +326,8 @@ class CurvePipeline:
         self.ctx = ctx
         self._programs: dict[str, moderngl.Program] = {}
         self._max_level: int | None = None
-        self._curves: list[GpuCurve] = []
+        # NB: weak, so curves the caller drops (or releases) do not pile up here.
+        self._curves: weakref.WeakSet[GpuCurve] = weakref.WeakSet()
 
     @property
     def max_level(self) -> int:
@@ -353,7 +355,7 @@ class CurvePipeline:
         >>> gpu_curve = pipeline.upload(sp.BSpline(points))       # doctest: +SKIP
         """
         gpu_curve = GpuCurve(self.ctx, curve)
-        self._curves.append(gpu_curve)
+        self._curves.add(gpu_curve)
         return gpu_curve
 
     def _render_patches(
@@ -570,7 +572,7 @@ class CurvePipeline:
 
     def release(self) -> None:
         """Free the programs and every uploaded curve (idempotent)."""
-        for gpu_curve in self._curves:
+        for gpu_curve in list(self._curves):
             gpu_curve.release()
         self._curves.clear()
         for program in self._programs.values():

@@ -8,6 +8,7 @@ run them.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,10 @@ import pytest
 from viewer.context import check_gl_error, create_offscreen_context
 
 _HERE = Path(__file__).parent
+
+# llvmpipe renders identically run to run with a fixed thread count; it reads this when the
+# first context is created, so it is set before any test module can make one.
+os.environ.setdefault("LP_NUM_THREADS", "2")
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
