@@ -300,6 +300,7 @@ class Editor:
         self._last_down: tuple[float, np.ndarray] | None = None
         self._curves: list[Any] = [None] * len(scene.curves)
         self._arc_tables: dict[int, np.ndarray] = {}
+        self._joints: dict[int, list[Any]] = {}
         self._changed: set[int] = set(range(len(scene.curves)))
         self._cameras: dict[str, Camera] = {}
         self.view_changed = True
@@ -501,6 +502,7 @@ class Editor:
         self.selection, self.current_curve = selection, current
         self._curves = [None] * len(self.scene.curves)
         self._arc_tables.clear()
+        self._joints.clear()
         self._changed |= set(range(len(self.scene.curves)))
         self.hover = None
 
@@ -541,6 +543,7 @@ class Editor:
     def _set_curve(self, index: int, curve: Any) -> None:
         self._curves[index] = curve
         self._arc_tables.pop(index, None)
+        self._joints.pop(index, None)
         self._changed.add(index)
 
     # ------------------------------------------------------------------ events
@@ -571,8 +574,10 @@ class Editor:
                 double = (time - last_time <= DOUBLE_CLICK_SECONDS
                           and np.linalg.norm(cursor - last_px) <= self._pick_radius_px())
             self._last_down = None if double else (time, cursor)
-        if button == LEFT and self._panel_slider_at(x, y) is not None:
-            row = self._panel_slider_at(x, y)
+        pick = self.pick(x, y) if button == LEFT else None
+        # NB: a key or handle under the panel stays draggable: picks come before sliders.
+        row = self._panel_slider_at(x, y) if button == LEFT and pick is None else None
+        if row is not None:
             self._drag = _Drag("slider", cursor, cursor, snapshot=self._snapshot(),
                                parameter=row.parameter)
             self._slide(row, x)
@@ -580,7 +585,6 @@ class Editor:
         if button == LEFT and double:
             self._double_click(cursor)
             return
-        pick = self.pick(x, y) if button == LEFT else None
         if pick is not None:
             self.selection = Pick(pick.curve, pick.key)
             self.current_curve = pick.curve
@@ -1295,7 +1299,10 @@ class Editor:
             if overlays.curvature_comb:
                 primitives += self._comb(curve, px)
             if overlays.continuity_markers:
-                joints = analysis.continuity(curve.coefficients(), curve.closed)
+                joints = self._joints.get(index)
+                if joints is None:
+                    joints = self._joints[index] = analysis.continuity(
+                        curve.coefficients(), curve.closed)
                 for order, color in CONTINUITY_COLORS.items():
                     chosen = [j.index for j in joints if self._joint_order(j) == order]
                     if chosen:
