@@ -1,0 +1,125 @@
+"""The splineview command line: every subcommand's output, exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from viewer.cli import main
+from viewer.render import render
+from viewer.scene import Scene
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).parent / "data"
+KEYS = "x,y\n0,0\n10,20\n30,20\n40,0\n"
+
+
+@pytest.fixture
+def keys_csv(tmp_path):
+    path = tmp_path / "keys.csv"
+    path.write_text(KEYS)
+    return path
+
+
+def test_render_matches_the_library_render(tmp_path, capsys):
+    out = tmp_path / "out.png"
+    assert main(["render", str(DATA / "hermite.json"), "-o", str(out), "--size", "320x240"]) == 0
+    assert f"wrote {out} (320 × 240)" in capsys.readouterr().out
+    expected = np.asarray(render(Scene.load(DATA / "hermite.json"), (320, 240)))
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGB")), expected)
+
+
+def test_render_points_file_with_kind(tmp_path, keys_csv):
+    out = tmp_path / "k.png"
+    assert main(["render", str(keys_csv), "--kind", "b-spline", "-o", str(out)]) == 0
+    points = np.array([[0, 0], [10, 20], [30, 20], [40, 0]], dtype=float)
+    expected = render(Scene.from_points(points, kind="b-spline"))
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGB")),
+                                  np.asarray(expected))
+
+
+def test_bare_command_without_display_renders_the_demo(tmp_path, monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert "no display" in out and "splineview-demo.png" in out
+    with Image.open(tmp_path / "splineview-demo.png") as image:
+        assert image.size == Scene.demo().size
+
+
+def test_export_animate_basis_compare_write_their_files(tmp_path, keys_csv, capsys):
+    svg, gif = tmp_path / "h.svg", tmp_path / "h.gif"
+    basis, compare = tmp_path / "b.png", tmp_path / "c.png"
+    assert main(["export", str(DATA / "hermite.json"), "-o", str(svg)]) == 0
+    assert svg.read_text().lstrip().startswith("<?xml")
+    assert main(["animate", str(keys_csv), "-o", str(gif), "--frames", "5", "--fps", "5",
+                 "--size", "120x90"]) == 0
+    with Image.open(gif) as image:
+        assert (image.n_frames, image.size) == (5, (120, 90))
+    assert "5/5" in capsys.readouterr().err          # the progress bar
+    assert main(["basis", "kochanek-bartels", "--tension", "0.5", "--continuity", "-1",
+                 "-o", str(basis), "--size", "400x300"]) == 0
+    assert Image.open(basis).size == (400, 300)
+    assert main(["compare", str(keys_csv), "--tensions", "0,0.5,1", "-o", str(compare),
+                 "--panel-size", "100x80"]) == 0
+    assert Image.open(compare).size == (300, 80)
+
+
+def test_check_exit_codes(capsys):
+    assert main(["check", str(DATA / "continuity_ok.json")]) == 0
+    assert main(["check", str(DATA / "continuity_fails.json")]) == 1
+    assert "below" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["check", "{missing}"], "cannot read: No such file or directory"),
+    (["render", str(DATA / "bad_scenes" / "coordinate_nan.json")],
+     "curves[0].points[1][1]: expected a finite number, got NaN"),
+    (["render", "-o", "/nonexistent-folder/x.png"], "No such file or directory"),
+    (["render", "-o", "{tmp}/x.unknown"], "cannot write an image of this type"),
+    (["basis", "bezier", "--tension", "0.5"], "--tension: the bezier basis takes no parameters"),
+    (["render", str(DATA / "hermite.json"), "--kind", "natural"], "--kind is for points files"),
+    (["animate", str(DATA / "hermite.json"), "-o", "{tmp}/x.png"], "expected a .gif or .mp4"),
+    (["compare", str(DATA / "hermite.json"), "--kinds", "natural,nurbs"],
+     "kinds[1]: unknown kind 'nurbs'"),
+    (["render", "{points_bad}"], "keys.csv:3:"),
+])
+def test_user_errors_are_one_line_with_exit_2(tmp_path, capsys, argv, message):
+    bad_points = tmp_path / "keys.csv"
+    bad_points.write_text("x,y\n0,0\n1,abc\n")
+    argv = [a.format(missing=tmp_path / "missing.json", tmp=tmp_path, points_bad=bad_points)
+            for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("splineview: error: "), err
+    assert message in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv", [["render", "--size", "10"], ["animate", "x.json",
+                                                                 "--frames", "0"],
+                                  ["basis", "spiral"], ["compare", "a.csv", "--kinds", "a",
+                                                        "--tensions", "0"]])
+def test_bad_options_exit_2_with_usage(capsys, argv):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "usage:" in err and "error:" in err and "Traceback" not in err
+
+
+def test_python_dash_m_viewer_runs_the_cli(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "viewer", "check",
+                           str(DATA / "continuity_fails.json")], cwd=ROOT,
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 1 and "below" in done.stdout
+    done = subprocess.run([sys.executable, "-m", "viewer", "check", str(tmp_path / "no.json")],
+                          cwd=ROOT, capture_output=True, text=True, check=False)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
