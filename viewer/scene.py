@@ -569,6 +569,12 @@ class Scene:
         """
         _atomic_write(os.fspath(path), self.dumps().encode("utf-8"))
 
+    def _repr_png_(self) -> bytes:
+        """Jupyter's image of the scene, rendered offscreen (:func:`viewer.notebook.repr_png`)."""
+        from viewer.notebook import repr_png
+
+        return repr_png(self)
+
     # ------------------------------------------------------------------ building
 
     @classmethod
