@@ -40,3 +40,7 @@ def test_curve_spec_draws_exactly_the_curve(curve):
 def test_other_objects_are_refused():
     with pytest.raises(TypeError, match="expected a Scene or a splines curve"):
         repr_png(42)
+
+
+def test_scene_has_a_jupyter_png():
+    assert Scene.demo()._repr_png_() == repr_png(Scene.demo())

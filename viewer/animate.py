@@ -13,7 +13,7 @@ Example
 -------
 >>> from viewer.scene import Scene
 >>> positions = animate(Scene.demo(), "demo.gif", frames=24, fps=12)   # doctest: +SKIP
->>> positions.shape
+>>> positions.shape                                                      # doctest: +SKIP
 (24, 2)
 """
 

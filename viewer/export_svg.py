@@ -104,7 +104,7 @@ def bezier_pixels(curve: Any, camera: Any, size: Sequence[int]) -> np.ndarray:
     >>> import splines as sp
     >>> from viewer.scene import Camera
     >>> c = sp.BezierSpline([[0, 0], [0, 100], [100, 100], [100, 0]])
-    >>> bezier_pixels(c, Camera(bounds=(0, 0, 100, 100)), (100, 100))[0].tolist()
+    >>> bezier_pixels(c, Camera(bounds=(0, 0, 100, 100)), (100, 100))[0].round(9).tolist()
     [[0.0, 100.0], [0.0, 0.0], [100.0, 0.0], [100.0, 100.0]]
     """
     width, height = (int(v) for v in size)

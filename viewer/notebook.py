@@ -34,7 +34,7 @@ def spec_of_curve(curve: Any) -> Any:
     --------
     >>> import splines as sp
     >>> spec_of_curve(sp.CardinalSpline([[0, 0], [1, 2], [3, 2], [4, 0]], tension=0.5)).tension
-    array(0.5)
+    0.5
     """
     import numpy as np
 

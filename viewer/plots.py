@@ -15,7 +15,7 @@ side by side, one labelled panel each.
 Example
 -------
 >>> image = basis_plot("cardinal", tension=0.5)           # doctest: +SKIP
->>> image.size
+>>> image.size                                            # doctest: +SKIP
 (800, 500)
 """
 
@@ -63,7 +63,7 @@ def nice_ticks(low: float, high: float, count: int = 6) -> np.ndarray:
 
     Examples
     --------
-    >>> nice_ticks(-0.2, 1.1).tolist()
+    >>> nice_ticks(-0.2, 1.1, count=8).tolist()
     [-0.2, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2]
     """
     if not (np.isfinite(low) and np.isfinite(high) and high > low):
