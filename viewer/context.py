@@ -14,6 +14,9 @@ True
 
 from __future__ import annotations
 
+import ctypes
+from collections.abc import Callable
+
 import moderngl
 import numpy as np
 
@@ -61,6 +64,33 @@ def _check_version(ctx: moderngl.Context, require: int, how: str) -> moderngl.Co
     return ctx
 
 
+def current_egl_binding() -> Callable[[], object]:
+    """A function that makes the EGL context current now current again (no-op without one).
+
+    Creating a context makes it current, and releasing a current one leaves none; code that
+    makes a context of its own while another (a test session's, a window's) is in use puts
+    the caller's back with this.
+
+    Examples
+    --------
+    >>> restore = current_egl_binding()
+    >>> restore()  # doctest: +SKIP
+    """
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return lambda: None
+    for name in ("eglGetCurrentDisplay", "eglGetCurrentContext", "eglGetCurrentSurface"):
+        getattr(egl, name).restype = ctypes.c_void_p
+    egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    display, context = egl.eglGetCurrentDisplay(), egl.eglGetCurrentContext()
+    draw, read = egl.eglGetCurrentSurface(0x3059), egl.eglGetCurrentSurface(0x305A)  # DRAW, READ
+    if not context:
+        return lambda: None
+    return lambda: egl.eglMakeCurrent(display, draw, read, context)
+
+
 def create_offscreen_context(
     require: int = REQUIRED_GL_VERSION, *, libegl: str | None = None, libgl: str | None = None
 ) -> moderngl.Context:
@@ -94,14 +124,21 @@ def create_offscreen_context(
         libraries["libegl"] = libegl
     if libgl is not None:
         libraries["libgl"] = libgl
+    # NB: a failed attempt must not leave the caller without its current context.
+    restore = current_egl_binding()
     try:
         ctx = moderngl.create_context(standalone=True, backend="egl", **libraries)
     except Exception as exc:  # glcontext raises plain Exception subclasses with no common base
+        restore()
         raise GLUnavailableError(
             f"could not create an offscreen OpenGL context through EGL ({exc}). "
             f"splineview needs EGL and an OpenGL {_version_text(require)} driver. {INSTALL_HINT}"
         ) from exc
-    return _check_version(ctx, require, "EGL")
+    try:
+        return _check_version(ctx, require, "EGL")
+    except GLUnavailableError:
+        restore()
+        raise
 
 
 def attach_window_context(require: int = REQUIRED_GL_VERSION) -> moderngl.Context:

@@ -22,7 +22,6 @@ Example
 
 from __future__ import annotations
 
-import ctypes
 import threading
 from collections.abc import Sequence
 from typing import Any
@@ -33,7 +32,7 @@ from PIL import Image
 
 import splines
 from viewer.camera import project_to_pixels, view_projection
-from viewer.context import check_gl_error, create_offscreen_context
+from viewer.context import check_gl_error, create_offscreen_context, current_egl_binding
 from viewer.gpu import CurvePipeline, GpuCurve
 from viewer.lines import LineRenderer, StrokeCompositor
 from viewer.scene import parse_color
@@ -313,23 +312,6 @@ def _pad3(points: np.ndarray) -> np.ndarray:
     return padded
 
 
-def _current_egl_binding() -> Any:
-    """A function that makes the EGL context current now current again (no-op without EGL)."""
-    try:
-        egl = ctypes.CDLL("libEGL.so.1")
-    except OSError:
-        return lambda: None
-    for name in ("eglGetCurrentDisplay", "eglGetCurrentContext", "eglGetCurrentSurface"):
-        getattr(egl, name).restype = ctypes.c_void_p
-    egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
-    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
-    display, context = egl.eglGetCurrentDisplay(), egl.eglGetCurrentContext()
-    draw, read = egl.eglGetCurrentSurface(0x3059), egl.eglGetCurrentSurface(0x305A)  # DRAW, READ
-    if not context:
-        return lambda: None
-    return lambda: egl.eglMakeCurrent(display, draw, read, context)
-
-
 class _Offscreen:
     """The process's one offscreen context and renderer, made on first use.
 
@@ -343,7 +325,7 @@ class _Offscreen:
     def __init__(self) -> None:
         # NB: creating a context makes it current; the caller's (a test session's, a
         # window's) must stay current after render() returns, so it is put back.
-        restore = _current_egl_binding()
+        restore = current_egl_binding()
         try:
             self.ctx = create_offscreen_context()
             with self.ctx:
@@ -389,7 +371,7 @@ def render(scene: Any, size: Sequence[int] | None = None, *, samples: int | None
     >>> render(Scene.demo(), size=(300, 200)).size     # doctest: +SKIP
     (300, 200)
     """
-    restore = _current_egl_binding()
+    restore = current_egl_binding()
     offscreen = _Offscreen.get()
     # NB: our context is made current for the call and the caller's put back after it
     # (moderngl's `with ctx:` leaves none current), so that render() is safe in a process
