@@ -196,12 +196,18 @@ class Window:
     def _install_callbacks(self) -> None:
         glfw, editor = self._glfw, self.editor
 
+        # NB: glfw.get_cursor_pos asks the X server for the pointer *now*; a button event
+        # queued behind motion events must use the position of the last motion event.
+        self._cursor = glfw.get_cursor_pos(self.handle)
+
         def cursor(_window: Any, x: float, y: float) -> None:
+            self._cursor = (x, y)
             editor.mouse_move(x, y, self._mods())
             self._dirty = True
 
         def button(_window: Any, which: int, action: int, mods: int) -> None:
-            x, y = glfw.get_cursor_pos(self.handle)
+            x, y = self._cursor
+            self.log.write(event="button", button=which, action=action, x=x, y=y, mods=mods)
             if action == glfw.PRESS:
                 editor.mouse_down(x, y, which, mods, time=glfw.get_time())
             elif action == glfw.RELEASE:
@@ -209,7 +215,7 @@ class Window:
             self._dirty = True
 
         def scroll(_window: Any, _dx: float, dy: float) -> None:
-            x, y = glfw.get_cursor_pos(self.handle)
+            x, y = self._cursor
             editor.scroll(x, y, dy)
             self._dirty = True
 
@@ -251,9 +257,12 @@ class Window:
         """Our render target at the framebuffer size; recreated (old one released) on resize."""
         if self._target is None or self._target_size != size:
             if self._target is not None:
+                # NB: rebind first: moderngl restores the previous binding when it creates
+                # a framebuffer, and a deleted one left bound makes that INVALID_OPERATION.
+                self.ctx.screen.use()
                 for obj in self._target:
                     obj.release()
-            color = self.ctx.renderbuffer(size, components=4)
+            color = self.ctx.texture(size, 4)
             depth = self.ctx.depth_renderbuffer(size)
             self._target = (self.ctx.framebuffer([color], depth), color, depth)
             self._target_size = size
@@ -335,6 +344,24 @@ class Window:
         self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         self._panel_vao.render(moderngl.TRIANGLES, vertices=6)
 
+    def _present(self, size: tuple[int, int]) -> None:
+        """Draw our target's colour texture over the whole window framebuffer.
+
+        NB: a textured quad, not a blit: moderngl's ``ctx.screen`` keeps the size the
+        window had when the context was made, so a blit to it scales after a resize.
+        """
+        self.ctx.screen.use()
+        self.ctx.viewport = (0, 0, *size)
+        self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+        w, h = (float(v) for v in size)
+        quad = np.array([[0, 0, 0, 1], [w, 0, 1, 1], [w, h, 1, 0],
+                         [0, 0, 0, 1], [w, h, 1, 0], [0, h, 0, 0]], "f4")
+        self._panel_buffer.write(quad.tobytes())
+        self._panel_program["viewport_size"].value = (w, h)
+        self._target[1].use(0)
+        self._panel_program["panel"].value = 0
+        self._panel_vao.render(moderngl.TRIANGLES, vertices=6)
+
     def frame(self) -> bool:
         """Draw one frame (if the window is not minimized) and swap; False if skipped."""
         glfw, editor = self._glfw, self.editor
@@ -356,7 +383,7 @@ class Window:
         if editor.screenshot_requested:
             editor.screenshot_requested = False
             self._screenshot(target, size)
-        self.ctx.copy_framebuffer(self.ctx.screen, target)
+        self._present(size)
         check_gl_error(self.ctx, "after drawing a window frame")
         glfw.swap_buffers(self.handle)
         self.frames += 1
@@ -411,6 +438,7 @@ class Window:
         for gpu_curve in self.gpu_curves:
             gpu_curve.release()
         if self._target is not None:
+            self.ctx.screen.use()
             for obj in self._target:
                 obj.release()
         for obj in (self._panel_texture, self._panel_vao, self._panel_buffer,
