@@ -70,6 +70,28 @@ def polyline_along(pixels: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
+def _write_masks(
+    fbo: moderngl.Framebuffer,
+    *,
+    color: tuple[bool, bool, bool, bool] | None = None,
+    depth: bool | None = None,
+) -> None:
+    """Set a bound framebuffer's colour and depth write masks, effective at once.
+
+    NB: moderngl only records a framebuffer's masks and applies them when it is bound, so
+    setting ``color_mask`` on the bound framebuffer changed nothing: the coverage pass
+    wrote the stroke's RGB too, and bright strokes lost their anti-aliasing. Binding it
+    again applies them (the viewport and binding stay the same).
+    """
+    if color is not None:
+        fbo.color_mask = color
+    if depth is not None:
+        fbo.depth_mask = depth
+    viewport = fbo.ctx.viewport
+    fbo.use()
+    fbo.ctx.viewport = viewport
+
+
 class StrokeCompositor:
     """Blend each stroke once per pixel, however many of its capsules overlap there.
 
@@ -91,7 +113,8 @@ class StrokeCompositor:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._program = build_program(
-            ctx, vertex="stroke_resolve.vert", fragment="stroke_resolve.frag")
+            ctx, vertex="stroke_resolve.vert", fragment="stroke_resolve.frag"
+        )
         self._vao = ctx.vertex_array(self._program, [])
 
     def stroke(
@@ -114,40 +137,42 @@ class StrokeCompositor:
         """
         rgba = _rgba(color)
         ctx, fbo = self.ctx, self.ctx.fbo
-        fbo.color_mask = (False, False, False, True)
+        _write_masks(fbo, color=(False, False, False, True))
         ctx.enable(moderngl.BLEND)
         ctx.blend_equation = moderngl.MAX
         ctx.blend_func = moderngl.ONE, moderngl.ONE
         if depth_test:
             ctx.enable(moderngl.DEPTH_TEST)
             ctx.depth_func = "<="
-            fbo.depth_mask = False
+            _write_masks(fbo, depth=False)
         else:
             ctx.disable(moderngl.DEPTH_TEST)
         try:
             draw(0.0)
         finally:
-            fbo.color_mask = (True, True, True, True)
-            fbo.depth_mask = True
+            _write_masks(fbo, color=(True, True, True, True), depth=True)
             ctx.disable(moderngl.DEPTH_TEST)
             ctx.blend_equation = moderngl.FUNC_ADD
-            ctx.blend_func = (moderngl.DST_ALPHA, moderngl.ONE_MINUS_DST_ALPHA,
-                              moderngl.ZERO, moderngl.ZERO)
+            ctx.blend_func = (
+                moderngl.DST_ALPHA,
+                moderngl.ONE_MINUS_DST_ALPHA,
+                moderngl.ZERO,
+                moderngl.ZERO,
+            )
             self._program["stroke_color"].value = rgba[:3]
             self._vao.render(moderngl.TRIANGLES, vertices=3)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         if depth_test:
-            # NB: a colour mask of all False alone still let llvmpipe write alpha here;
-            # blending (ZERO, ONE) keeps the colour buffer as it is whatever the mask does.
+            # Blending (ZERO, ONE) keeps the colour buffer as it is, on top of the mask.
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.ZERO, moderngl.ONE
-            fbo.color_mask = (False, False, False, False)
+            _write_masks(fbo, color=(False, False, False, False))
             ctx.enable(moderngl.DEPTH_TEST)
             ctx.depth_func = "<"
             try:
                 draw(0.5)
             finally:
-                fbo.color_mask = (True, True, True, True)
+                _write_masks(fbo, color=(True, True, True, True))
                 ctx.disable(moderngl.DEPTH_TEST)
                 ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
 
@@ -205,7 +230,8 @@ class LineRenderer:
             self._buffer.release()
         self._buffer = self.ctx.buffer(reserve=capacity * self._VERTEX_BYTES, dynamic=True)
         self._vao = self.ctx.vertex_array(
-            self.program, [(self._buffer, "3f 1f", "in_position", "in_along")])
+            self.program, [(self._buffer, "3f 1f", "in_position", "in_along")]
+        )
         self._capacity = capacity
 
     def _draw(
@@ -265,10 +291,22 @@ class LineRenderer:
             pts = np.concatenate([pts, pts[:1]])
         if len(pts) < 2:
             return
-        along = (polyline_along(project_to_pixels(pts, mvp, viewport_size)[0])
-                 if dash is not None else np.zeros(len(pts)))
-        self._draw(pts, along, moderngl.LINE_STRIP, mvp=mvp, viewport_size=viewport_size,
-                   color=color, width=width, dash=dash, min_coverage=min_coverage)
+        along = (
+            polyline_along(project_to_pixels(pts, mvp, viewport_size)[0])
+            if dash is not None
+            else np.zeros(len(pts))
+        )
+        self._draw(
+            pts,
+            along,
+            moderngl.LINE_STRIP,
+            mvp=mvp,
+            viewport_size=viewport_size,
+            color=color,
+            width=width,
+            dash=dash,
+            min_coverage=min_coverage,
+        )
 
     def segments(
         self,
@@ -292,8 +330,17 @@ class LineRenderer:
         if dash is not None:
             pixels = project_to_pixels(pts, mvp, viewport_size)[0].reshape(-1, 2, 2)
             along[1::2] = np.linalg.norm(pixels[:, 1] - pixels[:, 0], axis=1)
-        self._draw(pts, along, moderngl.LINES, mvp=mvp, viewport_size=viewport_size,
-                   color=color, width=width, dash=dash, min_coverage=min_coverage)
+        self._draw(
+            pts,
+            along,
+            moderngl.LINES,
+            mvp=mvp,
+            viewport_size=viewport_size,
+            color=color,
+            width=width,
+            dash=dash,
+            min_coverage=min_coverage,
+        )
 
     def discs(
         self,
@@ -310,9 +357,17 @@ class LineRenderer:
         A disc is a zero-length capsule: the same line stage draws it.
         """
         pts = np.repeat(_positions(centers, "centers"), 2, axis=0)
-        self._draw(pts, np.zeros(len(pts)), moderngl.LINES, mvp=mvp,
-                   viewport_size=viewport_size, color=color, width=diameter, dash=None,
-                   min_coverage=min_coverage)
+        self._draw(
+            pts,
+            np.zeros(len(pts)),
+            moderngl.LINES,
+            mvp=mvp,
+            viewport_size=viewport_size,
+            color=color,
+            width=diameter,
+            dash=None,
+            min_coverage=min_coverage,
+        )
 
     def release(self) -> None:
         """Free the GL objects."""
@@ -331,4 +386,3 @@ def _positions(points: np.ndarray, name: str) -> np.ndarray:
     if len(bad):
         raise ValueError(f"{name}[{bad[0]}]: not finite: {pts[bad[0]].tolist()!r}")
     return pts
-

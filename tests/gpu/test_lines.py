@@ -55,9 +55,16 @@ def coverage(lines, draw):
 
 @pytest.mark.parametrize("width", [1.0, 2.5, 4.0, 12.0])
 def test_cross_section_integrates_to_the_width(lines, width):
-    cov = coverage(lines, lambda r: r.polyline(
-        np.array([[20.0, 60.3], [140.0, 60.3]]), mvp=MVP_PIXELS, viewport_size=SIZE,
-        color=BLACK, width=width))
+    cov = coverage(
+        lines,
+        lambda r: r.polyline(
+            np.array([[20.0, 60.3], [140.0, 60.3]]),
+            mvp=MVP_PIXELS,
+            viewport_size=SIZE,
+            color=BLACK,
+            width=width,
+        ),
+    )
     sums = cov[:, 40:120].sum(axis=0)
     np.testing.assert_allclose(sums, width, atol=0.02)
     # Nothing beyond half the width plus the one-pixel ramp.
@@ -70,9 +77,16 @@ def test_slanted_strokes_keep_their_width(lines, angle_deg):
     width, angle = 4.0, np.radians(angle_deg)
     direction = np.array([np.cos(angle), np.sin(angle)])
     centre = np.array([80.0, 60.37])
-    cov = coverage(lines, lambda r: r.polyline(
-        np.array([centre - 70 * direction, centre + 70 * direction]), mvp=MVP_PIXELS,
-        viewport_size=SIZE, color=BLACK, width=width))
+    cov = coverage(
+        lines,
+        lambda r: r.polyline(
+            np.array([centre - 70 * direction, centre + 70 * direction]),
+            mvp=MVP_PIXELS,
+            viewport_size=SIZE,
+            color=BLACK,
+            width=width,
+        ),
+    )
     # A band of width w at angle a cuts each pixel column over w / cos(a). Point samples
     # of the ramp err by a few percent per column, depending on where the band crosses the
     # pixel centres; over columns of varied phase the mean converges to the integral.
@@ -85,8 +99,10 @@ def test_width_is_in_pixels_at_any_zoom(lines):
     def draw_at(scale):
         mvp = orthographic(0, SIZE[0] / scale, 0, SIZE[1] / scale)
         points = np.array([[20.0, 60.5], [140.0, 60.5]]) / scale
-        return coverage(lines, lambda r: r.polyline(points, mvp=mvp, viewport_size=SIZE,
-                                                    color=BLACK, width=3.0))
+        return coverage(
+            lines, lambda r: r.polyline(points, mvp=mvp, viewport_size=SIZE, color=BLACK, width=3.0)
+        )
+
     near, far = draw_at(1.0), draw_at(1e-3)
     np.testing.assert_allclose(near[:, 80].sum(), 3.0, atol=0.02)
     np.testing.assert_allclose(far, near, atol=1.5 / 255)
@@ -96,8 +112,10 @@ def test_perspective_strokes_keep_their_pixel_width_at_every_depth(lines):
     eye_to_world = perspective(50.0, SIZE[0] / SIZE[1], 0.1, 100.0)
     # A segment receding from z = -1 to z = -40 in camera space, across the view.
     points = np.array([[-0.4, -0.2, -1.0], [12.0, 0.0, -40.0]])
-    cov = coverage(lines, lambda r: r.polyline(points, mvp=eye_to_world, viewport_size=SIZE,
-                                               color=BLACK, width=5.0))
+    cov = coverage(
+        lines,
+        lambda r: r.polyline(points, mvp=eye_to_world, viewport_size=SIZE, color=BLACK, width=5.0),
+    )
     columns = np.flatnonzero(cov.sum(axis=0) > 0)
     inner = columns[10:-10]
     assert len(inner) > 20
@@ -111,8 +129,12 @@ def test_perspective_strokes_keep_their_pixel_width_at_every_depth(lines):
 @pytest.mark.parametrize("diameter", [4.0, 8.0, 13.0])
 def test_discs_cover_their_area(lines, diameter):
     centres = np.array([[40.2, 60.7], [110.5, 50.1]])
-    cov = coverage(lines, lambda r: r.discs(centres, mvp=MVP_PIXELS, viewport_size=SIZE,
-                                            color=BLACK, diameter=diameter))
+    cov = coverage(
+        lines,
+        lambda r: r.discs(
+            centres, mvp=MVP_PIXELS, viewport_size=SIZE, color=BLACK, diameter=diameter
+        ),
+    )
     radius = diameter / 2
     # Per pixel: the ramp of the distance from the pixel centre, evaluated here in numpy.
     x, y = np.meshgrid(np.arange(SIZE[0]) + 0.5, np.arange(SIZE[1]) + 0.5)
@@ -129,9 +151,16 @@ def test_discs_cover_their_area(lines, diameter):
 
 def test_round_caps_add_a_half_disc_at_each_end(lines):
     width, length = 10.0, 60.0
-    cov = coverage(lines, lambda r: r.polyline(
-        np.array([[50.0, 60.0], [50.0 + length, 60.0]]), mvp=MVP_PIXELS, viewport_size=SIZE,
-        color=BLACK, width=width))
+    cov = coverage(
+        lines,
+        lambda r: r.polyline(
+            np.array([[50.0, 60.0], [50.0 + length, 60.0]]),
+            mvp=MVP_PIXELS,
+            viewport_size=SIZE,
+            color=BLACK,
+            width=width,
+        ),
+    )
     radius = width / 2
     expected = length * width + np.pi * (radius**2 + 1 / 12)
     np.testing.assert_allclose(cov.sum(), expected, rtol=0.01)
@@ -142,8 +171,11 @@ def test_translucent_strokes_are_blended_once_where_capsules_overlap(lines):
     # A tight zig-zag: every join overlaps its neighbours' capsules many times.
     x = np.linspace(30, 130, 25)
     zigzag = np.c_[x, 60 + 25 * (np.arange(25) % 2)]
-    image = render(lines, lambda r: r.polyline(zigzag, mvp=MVP_PIXELS, viewport_size=SIZE,
-                                               color=color, width=9.0), color=color)
+    image = render(
+        lines,
+        lambda r: r.polyline(zigzag, mvp=MVP_PIXELS, viewport_size=SIZE, color=color, width=9.0),
+        color=color,
+    )
     expected = np.array(color[:3]) * 0.5 + 0.5  # over white, alpha 0.5, exactly once
     distance = np.abs(image - expected).max(axis=-1)
     darker = image.sum(axis=-1) < expected.sum() - 3 / 255
@@ -159,8 +191,13 @@ def test_plain_alpha_blending_would_double_blend(lines):
     ctx.enable(ctx.BLEND)
     ctx.blend_func = ctx.SRC_ALPHA, ctx.ONE_MINUS_SRC_ALPHA
     x = np.linspace(30, 130, 25)
-    renderer.polyline(np.c_[x, 60 + 25 * (np.arange(25) % 2)], mvp=MVP_PIXELS,
-                      viewport_size=SIZE, color=(0.2, 0.4, 0.8, 0.5), width=9.0)
+    renderer.polyline(
+        np.c_[x, 60 + 25 * (np.arange(25) % 2)],
+        mvp=MVP_PIXELS,
+        viewport_size=SIZE,
+        color=(0.2, 0.4, 0.8, 0.5),
+        width=9.0,
+    )
     ctx.disable(ctx.BLEND)
     image = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(-1, 3) / 255.0
     assert (image.sum(axis=-1) < (0.6 + 0.7 + 0.9) - 0.05).sum() > 20
@@ -168,9 +205,17 @@ def test_plain_alpha_blending_would_double_blend(lines):
 
 def test_dashes_have_the_requested_pixel_lengths(lines):
     dash, gap, width = 10.0, 6.0, 2.0
-    cov = coverage(lines, lambda r: r.polyline(
-        np.array([[10.0, 60.5], [150.0, 60.5]]), mvp=MVP_PIXELS, viewport_size=SIZE,
-        color=BLACK, width=width, dash=(dash, gap)))
+    cov = coverage(
+        lines,
+        lambda r: r.polyline(
+            np.array([[10.0, 60.5], [150.0, 60.5]]),
+            mvp=MVP_PIXELS,
+            viewport_size=SIZE,
+            color=BLACK,
+            width=width,
+            dash=(dash, gap),
+        ),
+    )
     centre_row = cov[60]
     # Dash k covers [10 + 16k, 20 + 16k] plus round caps of radius w/2 on both sides.
     x = np.arange(SIZE[0]) + 0.5
@@ -189,8 +234,13 @@ def test_dashes_run_on_across_the_joins_of_a_polyline(lines):
     straight = np.array([[10.0, 60.5], [150.0, 60.5]])
     # The same line cut into pieces at arbitrary places: the pattern must not restart.
     pieces = np.array([[10.0, 60.5], [37.3, 60.5], [41.0, 60.5], [99.9, 60.5], [150.0, 60.5]])
-    dashed = {"mvp": MVP_PIXELS, "viewport_size": SIZE, "color": BLACK, "width": 3.0,
-              "dash": (7.0, 5.0)}
+    dashed = {
+        "mvp": MVP_PIXELS,
+        "viewport_size": SIZE,
+        "color": BLACK,
+        "width": 3.0,
+        "dash": (7.0, 5.0),
+    }
     whole = coverage(lines, lambda r: r.polyline(straight, **dashed))
     cut = coverage(lines, lambda r: r.polyline(pieces, **dashed))
     np.testing.assert_allclose(cut, whole, atol=2 / 255)
@@ -223,3 +273,34 @@ def test_bad_input_names_the_argument(lines):
         renderer.polyline(np.zeros((2, 2)), dash=(0.0, 4.0), **common)
     with pytest.raises(ValueError, match="points"):
         renderer.polyline(np.zeros((2, 4)), **common)
+
+
+def test_bright_stroke_on_dark_background_keeps_its_coverage_ramp():
+    """Regression: the coverage pass once wrote RGB too (moderngl applies write masks only
+    when a framebuffer is bound), so a white stroke covered its edge pixels fully."""
+    import viewer
+    from viewer.scene import Camera, CurveSpec, Overlays, Scene
+
+    scene = Scene(
+        size=(100, 100),
+        background="#000000",
+        camera=Camera(mode="2d", bounds=(0, 0, 100, 100)),
+        overlays=Overlays(control_points=False, control_graph=False),
+        curves=[
+            CurveSpec(
+                kind="hermite",
+                points=np.array([[10.0, 50.3], [90.0, 50.3]]),
+                tangents=np.array([[80.0, 0.0], [80.0, 0.0]]),
+                color="#ffffff",
+                width=3.0,
+            )
+        ],
+    )
+    column = np.asarray(viewer.render(scene))[:, 50, 0] / 255.0
+    # The stroke spans y = 48.8 .. 51.8 (rows 48.2 .. 51.2 from the top): 0.8, 1, 1, 0.2.
+    np.testing.assert_allclose(column[47:53], [0.0, 0.8, 1.0, 1.0, 0.2, 0.0], atol=1.5 / 255)
+    scene.background, scene.curves[0].color = "#808080", "#ff0000"
+    edge = np.asarray(viewer.render(scene))[48] / 255.0
+    np.testing.assert_allclose(
+        edge[50], [0.8 + 0.2 * 0.502, 0.2 * 0.502, 0.2 * 0.502], atol=2 / 255
+    )
