@@ -1,0 +1,56 @@
+"""Frames per second of the real glfw window while dragging one key of a 10⁴-key curve.
+
+Needs a display (run under Xvfb: ``Xvfb :97 & DISPLAY=:97 .venv/bin/python
+benchmarks/bench_window.py``). The drag goes through the editor's event methods, as the
+window's glfw callbacks would send it; each frame re-solves/updates the curve, updates
+the GPU buffer (only the changed key bytes for local kinds) and draws and swaps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from viewer.editor import LEFT
+from viewer.scene import Camera, CurveSpec, Scene
+from viewer.window import Window
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--keys", type=int, default=10_000)
+    parser.add_argument("--frames", type=int, default=60)
+    parser.add_argument("--kinds", default="catmull-rom,natural")
+    args = parser.parse_args()
+    x = np.linspace(0, 800, args.keys)
+    points = np.stack([x, 300 + 200 * np.sin(x / 7.0)], axis=1)
+    for kind in args.kinds.split(","):
+        scene = Scene(size=(800, 600), camera=Camera(bounds=(0, 0, 800, 600)),
+                      curves=[CurveSpec(kind, points)])
+        window = Window(scene, visible=True)
+        editor = window.editor
+        window.frame()
+        key = args.keys // 2
+        start = editor.scene.curves[0].points[key]
+        wx, wy = float(start[0]), 600.0 - float(start[1])
+        editor.mouse_down(wx, wy, LEFT, time=0.0)
+        bytes_before = window.bytes_uploaded
+        began = time.perf_counter()
+        for frame in range(args.frames):
+            editor.mouse_move(wx + 0.5 * frame, wy - 0.3 * frame)
+            window.frame()
+        window.ctx.finish()
+        elapsed = time.perf_counter() - began
+        editor.mouse_up(wx, wy, LEFT)
+        per_frame = (window.bytes_uploaded - bytes_before) / args.frames
+        print(f"{kind:12s} {args.keys} keys: {args.frames / elapsed:6.1f} frames/s while "
+              f"dragging ({1000 * elapsed / args.frames:.1f} ms/frame), "
+              f"{per_frame:.0f} bytes uploaded per frame; {window.ctx.info['GL_RENDERER']}")
+        editor._saved_state_id = editor._state_id  # a benchmark: no recovery copy
+        window.close()
+
+
+if __name__ == "__main__":
+    main()
