@@ -17,6 +17,8 @@ need_apt=()
 command -v Xvfb >/dev/null || need_apt+=(xvfb)
 command -v xdotool >/dev/null || need_apt+=(xdotool)
 command -v xwd >/dev/null || need_apt+=(x11-apps)
+# cairosvg (the SVG tests' independent rasterizer) needs the cairo library.
+ldconfig -p | grep -q 'libcairo\.so\.2' || need_apt+=(libcairo2)
 if [ ${#need_apt[@]} -gt 0 ]; then
     sudo=""
     [ "$(id -u)" -ne 0 ] && sudo="sudo"

@@ -24,12 +24,16 @@ def test_scene_png_is_the_render_scaled_to_the_notebook_size():
     np.testing.assert_array_equal(np.asarray(image.convert("RGB")), expected)
 
 
-@pytest.mark.parametrize("curve", [
-    sp.KochanekBartelsSpline(KEYS, tension=[0, 0.5, 0, 0, 1], bias=0.2),
-    sp.CardinalSpline(KEYS, tension=0.5, closed=True),
-    sp.NaturalCubicSpline(KEYS, ends="clamped", start_tangent=[1, 0], end_tangent=[0, 1]),
-    sp.HermiteSpline(KEYS, np.gradient(KEYS, axis=0)),
-], ids=["kb-per-key", "closed-cardinal", "clamped-natural", "hermite"])
+@pytest.mark.parametrize(
+    "curve",
+    [
+        sp.KochanekBartelsSpline(KEYS, tension=[0, 0.5, 0, 0, 1], bias=0.2),
+        sp.CardinalSpline(KEYS, tension=0.5, closed=True),
+        sp.NaturalCubicSpline(KEYS, ends="clamped", start_tangent=[1, 0], end_tangent=[0, 1]),
+        sp.HermiteSpline(KEYS, np.gradient(KEYS, axis=0)),
+    ],
+    ids=["kb-per-key", "closed-cardinal", "clamped-natural", "hermite"],
+)
 def test_curve_spec_draws_exactly_the_curve(curve):
     spec = spec_of_curve(curve)
     np.testing.assert_allclose(spec.to_curve().to_bezier(), curve.to_bezier(), atol=1e-12)
@@ -44,3 +48,21 @@ def test_other_objects_are_refused():
 
 def test_scene_has_a_jupyter_png():
     assert Scene.demo()._repr_png_() == repr_png(Scene.demo())
+
+
+def test_curves_show_as_png_in_ipython():
+    """splines knows nothing of viewer: curves get their image from IPython's formatter."""
+    from IPython.core.interactiveshell import InteractiveShell
+
+    import splines as sp
+    from viewer.notebook import register_ipython_formatters
+
+    shell = InteractiveShell.instance()
+    try:
+        assert register_ipython_formatters()
+        curve = sp.CatmullRomSpline([[0.0, 0.0], [1.0, 2.0], [3.0, 1.0]])
+        data, _ = shell.display_formatter.format(curve)
+        assert data["image/png"] == repr_png(curve)
+        assert data["image/png"][:8] == b"\x89PNG\r\n\x1a\n"
+    finally:
+        InteractiveShell.clear_instance()

@@ -13,6 +13,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .animate import animate
+from .context import GLUnavailableError
+from .export_svg import scene_to_svg, write_svg
+from .notebook import register_ipython_formatters
+from .plots import basis_plot, compare_image
 from .points_io import load_points
 from .render import Renderer, render
 from .scene import Animation, Camera, CurveSpec, Overlays, Scene, SceneError, parse_color
@@ -32,16 +37,24 @@ def show(scene: Scene, path: str | PathLike[str] | None = None) -> None:
     show_window(scene, path)
 
 
+register_ipython_formatters()
+
 __all__ = [
     "Animation",
+    "GLUnavailableError",
     "Camera",
     "CurveSpec",
     "Overlays",
     "Renderer",
     "Scene",
     "SceneError",
+    "animate",
+    "basis_plot",
+    "compare_image",
     "load_points",
     "parse_color",
     "render",
+    "scene_to_svg",
     "show",
+    "write_svg",
 ]

@@ -1,7 +1,9 @@
 """Jupyter display: scenes and curves show themselves as PNG images (``_repr_png_``).
 
-``Scene._repr_png_`` and ``splines.Curve._repr_png_`` call :func:`repr_png`, which renders
-offscreen through :func:`viewer.render.render` (EGL; no window or display). A curve is
+``Scene._repr_png_`` calls :func:`repr_png`, which renders offscreen through
+:func:`viewer.render.render` (EGL; no window or display). ``splines`` knows nothing of
+``viewer``, so curves get theirs from IPython's display formatter, which
+:func:`register_ipython_formatters` fills in when ``viewer`` is imported inside IPython. A curve is
 shown alone, framed, with its control points and control graph (:func:`spec_of_curve`).
 
 Example
@@ -16,7 +18,13 @@ from __future__ import annotations
 import io
 from typing import Any
 
-__all__ = ["NOTEBOOK_SIZE", "repr_png", "scene_of_curve", "spec_of_curve"]
+__all__ = [
+    "NOTEBOOK_SIZE",
+    "register_ipython_formatters",
+    "repr_png",
+    "scene_of_curve",
+    "spec_of_curve",
+]
 
 #: Longest side, in pixels, of a notebook image (scenes keep their aspect ratio).
 NOTEBOOK_SIZE = 640
@@ -111,3 +119,26 @@ def repr_png(obj: Any) -> bytes:
     buffer = io.BytesIO()
     image.save(buffer, format="PNG")
     return buffer.getvalue()
+
+
+def register_ipython_formatters() -> bool:
+    """Show ``splines`` curves as PNG images in a running IPython/Jupyter session.
+
+    Returns True when a formatter was registered (False outside IPython). Importing
+    ``viewer`` calls this, so ``import viewer`` in a notebook is all it takes.
+
+    Examples
+    --------
+    >>> register_ipython_formatters()   # outside IPython: nothing to do
+    False
+    """
+    import sys
+
+    ipython_module = sys.modules.get("IPython")
+    shell = ipython_module.get_ipython() if ipython_module is not None else None
+    if shell is None:
+        return False
+    import splines
+
+    shell.display_formatter.formatters["image/png"].for_type(splines.Curve, repr_png)
+    return True
