@@ -215,22 +215,28 @@ class LineRenderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self.program = line_program(ctx)
+        self.disc_program = build_program(ctx, vertex="disc.vert", fragment="disc.frag")
+        # Point sprites larger than the driver allows fall back to zero-length capsules.
+        self._max_point_size = float(ctx.info["GL_POINT_SIZE_RANGE"][1])
         self._capacity = 0
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
+        self._disc_vao: moderngl.VertexArray | None = None
         self._reserve(256)
 
     def _reserve(self, vertices: int) -> None:
         if vertices <= self._capacity:
             return
         capacity = max(vertices, 2 * self._capacity)
-        if self._vao is not None:
-            self._vao.release()
-        if self._buffer is not None:
-            self._buffer.release()
+        for obj in (self._vao, self._disc_vao, self._buffer):
+            if obj is not None:
+                obj.release()
         self._buffer = self.ctx.buffer(reserve=capacity * self._VERTEX_BYTES, dynamic=True)
         self._vao = self.ctx.vertex_array(
             self.program, [(self._buffer, "3f 1f", "in_position", "in_along")]
+        )
+        self._disc_vao = self.ctx.vertex_array(
+            self.disc_program, [(self._buffer, "3f 4x", "in_position")]
         )
         self._capacity = capacity
 
@@ -354,27 +360,55 @@ class LineRenderer:
     ) -> None:
         """Draw an anti-aliased disc of ``diameter`` pixels at each of ``centers`` (n, dim).
 
-        A disc is a zero-length capsule: the same line stage draws it.
+        A disc is a point sprite with the line stage's coverage ramp (disc.frag): one
+        vertex and no geometry stage per disc, which matters with 10⁴ keys on llvmpipe.
+        Discs wider than the driver's largest point are zero-length capsules instead.
         """
-        pts = np.repeat(_positions(centers, "centers"), 2, axis=0)
-        self._draw(
-            pts,
-            np.zeros(len(pts)),
-            moderngl.LINES,
-            mvp=mvp,
-            viewport_size=viewport_size,
-            color=color,
-            width=diameter,
-            dash=None,
-            min_coverage=min_coverage,
-        )
+        if not np.isfinite(diameter) or diameter <= 0:
+            raise ValueError(f"diameter: expected a positive number of pixels, got {diameter!r}")
+        pts = _positions(centers, "centers")
+        if diameter + 2.0 > self._max_point_size:
+            as_capsules = np.ones(len(pts), dtype=bool)
+        else:
+            # NB: GL drops a whole point sprite whose centre leaves the viewport, so discs
+            # there (clipped by the edge, half visible) are drawn as capsules.
+            pixels, clip_w = project_to_pixels(pts, mvp, viewport_size)
+            inside = (clip_w > 0) & (pixels >= 0).all(axis=1) & (pixels < viewport_size).all(axis=1)
+            as_capsules = ~inside
+        if as_capsules.any():
+            edge = pts[as_capsules]
+            self._draw(
+                np.repeat(edge, 2, axis=0),
+                np.zeros(2 * len(edge)),
+                moderngl.LINES,
+                mvp=mvp,
+                viewport_size=viewport_size,
+                color=color,
+                width=diameter,
+                dash=None,
+                min_coverage=min_coverage,
+            )
+            pts = pts[~as_capsules]
+        if len(pts) == 0:
+            return
+        vertices = np.zeros((len(pts), 4), dtype=np.float32)
+        vertices[:, : pts.shape[1]] = pts
+        self._reserve(len(pts))
+        self._buffer.write(vertices.tobytes())
+        program = self.disc_program
+        program["mvp"].write(gl_matrix(mvp))
+        program["disc_diameter"].value = float(diameter)
+        program["line_color"].value = _rgba(color)
+        program["min_coverage"].value = float(min_coverage)
+        self.ctx.enable(moderngl.PROGRAM_POINT_SIZE)
+        self._disc_vao.render(moderngl.POINTS, vertices=len(pts))
 
     def release(self) -> None:
         """Free the GL objects."""
-        for obj in (self._vao, self._buffer, self.program):
+        for obj in (self._vao, self._disc_vao, self._buffer, self.program, self.disc_program):
             if obj is not None:
                 obj.release()
-        self._vao = self._buffer = None
+        self._vao = self._disc_vao = self._buffer = None
         self._capacity = 0
 
 
