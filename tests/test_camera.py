@@ -47,7 +47,8 @@ def test_2d_widens_bounds_centred_to_keep_aspect(viewport):
     mvp = cam.view_projection(camera_2d(bounds), viewport)
     pixels, _ = cam.project_to_pixels(np.array([[0, 0], [100, 0], [0, 100]]), mvp, viewport)
     assert np.linalg.norm(pixels[1] - pixels[0]) == pytest.approx(
-        np.linalg.norm(pixels[2] - pixels[0]))
+        np.linalg.norm(pixels[2] - pixels[0])
+    )
 
 
 def test_look_at_is_a_rigid_motion_with_the_target_straight_ahead():
@@ -108,3 +109,17 @@ def test_gl_matrix_is_column_major_float32():
 def test_bad_input_names_the_field(call, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         call()
+
+
+def test_2d_view_keeps_3d_points_at_any_depth():
+    from types import SimpleNamespace
+
+    from viewer.camera import view_projection
+
+    camera = SimpleNamespace(mode="2d", bounds=(0, 0, 800, 600))
+    clip = (
+        view_projection(camera, (800, 600))
+        @ np.array([[400, 300, z, 1.0] for z in (-5e3, 0, 7e5)]).T
+    )
+    assert np.all(np.abs(clip[2] / clip[3]) < 1.0)  # inside the clip volume: nothing is cut
+    np.testing.assert_allclose(clip[:2, 1], [0.0, 0.0], atol=1e-12)

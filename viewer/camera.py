@@ -174,6 +174,10 @@ def view_matrix(camera: Any) -> np.ndarray:
     raise ValueError(f'camera.mode: expected "2d" or "3d", got {camera.mode!r}')
 
 
+#: Half the depth range of the 2D camera, in scene units.
+_TOP_VIEW_DEPTH = 1e9
+
+
 def projection_matrix(
     camera: Any,
     viewport_size: Sequence[int],
@@ -182,7 +186,9 @@ def projection_matrix(
 ) -> np.ndarray:
     """The projection matrix of a scene camera for a viewport of ``(width, height)`` pixels.
 
-    2D: :func:`orthographic` of :func:`fit_bounds`, z in [-1, 1] (2D points sit at z = 0).
+    2D: :func:`orthographic` of :func:`fit_bounds`, seen from above: 2D points sit at
+    z = 0, and 3D points keep any z within ±10⁹ (the 2D top view of a 3D scene must not
+    clip them; 2D drawing uses no depth test, so the depth range costs no precision).
     3D: :func:`perspective`; without ``near``/``far`` they default to 1/100 and 100 times
     the eye-target distance, which keeps a 24-bit depth buffer useful around the target.
 
@@ -196,7 +202,7 @@ def projection_matrix(
     width, height = _viewport(viewport_size)
     if camera.mode == "2d":
         x0, y0, x1, y1 = fit_bounds(camera.bounds, (width, height))
-        return orthographic(x0, x1, y0, y1)
+        return orthographic(x0, x1, y0, y1, -_TOP_VIEW_DEPTH, _TOP_VIEW_DEPTH)
     if camera.mode == "3d":
         distance = float(np.linalg.norm(np.subtract(camera.target, camera.eye, dtype=float)))
         if distance == 0:
