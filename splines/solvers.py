@@ -27,6 +27,8 @@ _WEIGHTS = (-MU) ** np.arange(2 * _TAPS)
 _LAG = np.arange(_TAPS)[:, None] - np.arange(_TAPS)[None, :]  # row − column inside a block
 #: (block, block) weights of a sample on the samples of its own block, from zero state.
 _WITHIN = np.where(_LAG >= 0, _WEIGHTS[np.clip(_LAG, 0, None)], 0.0)
+#: The forward recurrence's product, μ included.
+_FORWARD = MU * _WITHIN.T
 #: How a recurrence's state at the end of one block reaches each sample of the next.
 _CARRY_IN = _WEIGHTS[1 : _TAPS + 1].copy()
 
@@ -49,21 +51,24 @@ def _decay_inverse(values: np.ndarray) -> np.ndarray:
     padded, m = _blocks(values)
     k, count = padded.shape[0], padded.shape[1] - 2
     # All blocks of all rows as one (blocks, 32) matrix: the spare zero block at either end
-    # of each row keeps the one-block carries below from leaking between rows.
-    flat = padded.reshape(-1, _TAPS)
+    # of each row keeps the one-block carries below from leaking between rows. NB: two
+    # buffers take turns (input, product, carry scratch): fresh memory costs page faults.
+    first = padded.reshape(-1, _TAPS)
+    second = np.empty_like(first)
     # Forward recurrence z_i = μ v_i − μ z_{i−1}: each block from zero state (one product),
     # then the state carried in from the previous block's last sample. NB: that sample is
     # taken before its own carry, which would add only μ³² of it.
-    forward = flat @ (MU * _WITHIN.T)
-    forward[1:] += np.outer(forward[:-1, -1], _CARRY_IN)
-    forward = forward.reshape(k, -1)
-    forward[:, :_TAPS] = 0.0
-    forward[:, _TAPS + m :] = 0.0  # the system ends at m: zero state past it
-    forward = forward.reshape(-1, _TAPS)
+    np.matmul(first, _FORWARD, out=second)
+    np.multiply(second[:-1, -1:], _CARRY_IN, out=first[1:])
+    second[1:] += first[1:]
+    rows = second.reshape(k, -1)
+    rows[:, :_TAPS] = 0.0
+    rows[:, _TAPS + m :] = 0.0  # the system ends at m: zero state past it
     # Backward recurrence x_i = z_i − μ x_{i+1}, likewise from the block after.
-    backward = forward @ _WITHIN
-    backward[:-1] += np.outer(backward[1:, 0], _CARRY_IN[::-1])
-    return backward.reshape(k, (count + 2) * _TAPS)[:, _TAPS : _TAPS + m]
+    np.matmul(second, _WITHIN, out=first)
+    np.multiply(first[1:, :1], _CARRY_IN[::-1], out=second[:-1])
+    first[:-1] += second[:-1]
+    return first.reshape(k, (count + 2) * _TAPS)[:, _TAPS : _TAPS + m]
 
 
 def _edge_decay(count: int) -> np.ndarray:
