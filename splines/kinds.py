@@ -282,10 +282,16 @@ class KochanekBartelsSpline(_HermiteForm):
                 self.tension, self.bias, self.continuity_parameter
             )
         )
-        previous = points - np.roll(points, 1, axis=0)  # d⁻ at each key (wraps)
-        following = np.roll(previous, -1, axis=0)  # d⁺ at each key
-        outgoing = out_prev * previous + out_next * following
-        incoming = in_prev * previous + in_next * following
+        previous = np.empty_like(points)  # d⁻ at each key (wrapping at key 0)
+        np.subtract(points[1:], points[:-1], out=previous[1:])
+        previous[0] = points[0] - points[-1]
+        following = np.empty_like(points)  # d⁺ at each key: the next key's d⁻
+        following[:-1] = previous[1:]
+        following[-1] = previous[0]
+        outgoing = out_prev * previous
+        outgoing += out_next * following
+        incoming = in_prev * previous
+        incoming += in_next * following
         explicit = np.zeros(n, dtype=bool)
         if not closed:
             _set_open_end_tangents(points, incoming, outgoing, start, end)
@@ -329,10 +335,9 @@ class CatmullRomSpline(Curve):
         start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
         self.ends = ends
         super().__init__(points, closed)
+        self._hermite_form: _HermiteForm | None = None
         if self.alpha == 0.0:
-            self._cardinal = _CardinalForm(points, closed, 0.5, start, end)
-            incoming, outgoing = self._cardinal.tangents()
-            explicit = np.zeros(len(points), dtype=bool)
+            self._cardinal: _CardinalForm | None = _CardinalForm(points, closed, 0.5, start, end)
         else:
             self._cardinal = None
             incoming, outgoing = _nonuniform_catmull_rom_tangents(points, closed, self.alpha)
@@ -340,7 +345,19 @@ class CatmullRomSpline(Curve):
             if not closed:
                 _set_open_end_tangents(points, incoming, outgoing, start, end)
                 explicit[[0, -1]] = True
-        self._hermite = _HermiteForm(points, closed, incoming, outgoing, explicit)
+            self._hermite_form = _HermiteForm(points, closed, incoming, outgoing, explicit)
+
+    @property
+    def _hermite(self) -> _HermiteForm:
+        """The Hermite form: the curve itself when α ≠ 0; with α = 0 made on first use, for
+        the tangent properties only (the cardinal form is what gets evaluated)."""
+        if self._hermite_form is None:
+            incoming, outgoing = self._cardinal.tangents()
+            explicit = np.zeros(len(self._points), dtype=bool)
+            self._hermite_form = _HermiteForm(
+                self._points, self._closed, incoming, outgoing, explicit
+            )
+        return self._hermite_form
 
     @property
     def tangents_in(self) -> np.ndarray:
@@ -370,7 +387,7 @@ class CatmullRomSpline(Curve):
         return self._cardinal.patch_indices() if self._cardinal else self._hermite.patch_indices()
 
     def _geometry(self) -> np.ndarray:
-        return self._cardinal.geometry() if self._cardinal else self._hermite.geometry()
+        return super()._geometry() if self._cardinal else self._hermite._geometry()
 
 
 def _nonuniform_catmull_rom_tangents(
@@ -454,9 +471,6 @@ class _CardinalForm:
         if self.closed:
             return _sliding_patches(n, True, n)
         return np.arange(n - 1)[:, None] + np.arange(4)[None, :]
-
-    def geometry(self) -> np.ndarray:
-        return self.key_points[self.patch_indices()]
 
     def tangents(self) -> tuple[np.ndarray, np.ndarray]:
         """(incoming, outgoing) tangents at the user's keys, as the cardinal matrix makes them."""
