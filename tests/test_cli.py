@@ -123,3 +123,23 @@ def test_python_dash_m_viewer_runs_the_cli(tmp_path):
     done = subprocess.run([sys.executable, "-m", "viewer", "check", str(tmp_path / "no.json")],
                           cwd=ROOT, capture_output=True, text=True, check=False)
     assert done.returncode == 2 and done.stderr.count("\n") == 1
+
+
+def test_no_opengl_gives_one_clear_line_and_exit_2(tmp_path):
+    """A machine without a usable EGL driver: glvnd finds no vendor library."""
+    import os
+
+    environment = dict(os.environ, __EGL_VENDOR_LIBRARY_FILENAMES=str(tmp_path / "none.json"))
+    done = subprocess.run(
+        [sys.executable, "-m", "viewer", "render", "-o", str(tmp_path / "out.png")],
+        capture_output=True,
+        text=True,
+        env=environment,
+        check=False,
+    )
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert "OpenGL" in lines[0] and "apt-get install libegl1" in lines[0]
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "out.png").exists()
