@@ -569,3 +569,14 @@ def test_soak_random_events_no_exception_no_nan():
     while editor.undo():
         pass
     assert editor.scene.curves == original
+
+
+def test_a_click_on_a_key_selects_it_without_an_edit():
+    # A 3D view: unprojecting the cursor back to the key's depth is not exact.
+    editor = Editor(scene_3d())
+    key = editor.scene.curves[0].points[2].copy()
+    x, y = window_xy(editor, key)
+    click(editor, (x + 0.4, y - 0.3), time=0.0)
+    assert editor.selection == ed.Pick(0, 2)
+    assert not editor.modified
+    np.testing.assert_array_equal(editor.scene.curves[0].points[2], key)

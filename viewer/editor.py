@@ -767,6 +767,10 @@ class Editor:
     # ------------------------------------------------------------------ dragging
 
     def _drag_point(self, drag: _Drag, cursor: np.ndarray, mods: int) -> None:
+        # NB: a click is no edit: unprojecting the unmoved cursor can differ from the key
+        # by a rounding error, which would mark the scene unsaved.
+        if np.array_equal(cursor, drag.start_px):
+            return
         pick = drag.pick
         spec = self.scene.curves[pick.curve]
         dim = spec.points.shape[1]
