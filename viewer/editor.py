@@ -1209,7 +1209,8 @@ class Editor:
             rows.append(PanelRow("no curves"))
         else:
             spec = self.scene.curves[index]
-            rows.append(PanelRow(f"curve {index}/{len(self.scene.curves)}: {spec.kind} "
+            # NB: numbered as in the scene file (curves[0] is the first), with the count.
+            rows.append(PanelRow(f"curves[{index}] of {len(self.scene.curves)}: {spec.kind} "
                                  f"({'closed' if spec.closed else 'open'})"))
             rows.append(PanelRow(f"{len(spec.points)} keys, {self.curve(index).segments} "
                                  "segments"))

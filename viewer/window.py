@@ -36,7 +36,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from viewer.camera import orthographic
 from viewer.context import GLUnavailableError, attach_window_context, check_gl_error
-from viewer.editor import Editor
+from viewer.editor import KEY_HELP, Editor
 from viewer.gpu import GpuCurve
 from viewer.render import Renderer
 from viewer.scene import Scene
@@ -302,22 +302,35 @@ class Window:
     def _panel_image(self) -> Image.Image:
         editor = self.editor
         rows = editor.panel()
-        lines = editor.help_lines() if editor.show_help else [row.text for row in rows]
-        row_height = 18 if not editor.show_help else 13
-        width = 300 if not editor.show_help else 520
+        ink = (20, 20, 20, 255)
+        if editor.show_help:
+            # Two columns: the font is proportional, so padding with spaces cannot align.
+            row_height, gap = 13, 12
+            key_width = max(self._font.getlength(keys) for keys, _ in KEY_HELP)
+            what_width = max(self._font.getlength(what) for _, what in KEY_HELP)
+            size = (int(12 + key_width + gap + what_width), row_height * (len(KEY_HELP) + 1) + 10)
+            image = Image.new("RGBA", size, (255, 255, 255, 215))
+            draw = ImageDraw.Draw(image)
+            draw.text((6, 5), "keys and mouse", fill=ink, font=self._font)
+            for i, (keys, what) in enumerate(KEY_HELP, start=1):
+                y = 5 + i * row_height
+                draw.text((6, y), keys, fill=ink, font=self._font)
+                draw.text((6 + key_width + gap, y), what, fill=ink, font=self._font)
+            return image
+        lines = [row.text for row in rows]
+        row_height, width = 18, 300
         image = Image.new("RGBA", (width, row_height * len(lines) + 10), (255, 255, 255, 215))
         draw = ImageDraw.Draw(image)
         origin = np.array([8.0, 8.0])
         for i, text in enumerate(lines):
-            draw.text((6, 5 + i * row_height), text, fill=(20, 20, 20, 255), font=self._font)
-        if not editor.show_help:
-            for row in rows:
-                if row.parameter is None:
-                    continue
-                x0, y0, x1, y1 = (np.array(row.rect) - np.tile(origin, 2) + [0, 5, 0, 5])
-                draw.rectangle((x0, y0, x1, y1), outline=(90, 90, 90, 255))
-                fraction = (row.value - row.low) / (row.high - row.low)
-                draw.rectangle((x0, y0, x0 + fraction * (x1 - x0), y1), fill=(70, 130, 200, 255))
+            draw.text((6, 5 + i * row_height), text, fill=ink, font=self._font)
+        for row in rows:
+            if row.parameter is None:
+                continue
+            x0, y0, x1, y1 = (np.array(row.rect) - np.tile(origin, 2) + [0, 5, 0, 5])
+            draw.rectangle((x0, y0, x1, y1), outline=(90, 90, 90, 255))
+            fraction = (row.value - row.low) / (row.high - row.low)
+            draw.rectangle((x0, y0, x0 + fraction * (x1 - x0), y1), fill=(70, 130, 200, 255))
         return image
 
     def _draw_panel(self, size: tuple[int, int]) -> None:
