@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests.conftest import require
 from viewer.animate import animate, draw_marker, marker_pixels, marker_stops
 from viewer.render import render
 from viewer.scene import Animation, CurveSpec, Overlays, Scene
@@ -87,6 +88,29 @@ def test_gif_has_the_frames_and_timing_asked_and_the_marker_moves(tmp_path):
             assert np.hypot(xs.mean() + 0.5 - centre[0], ys.mean() + 0.5 - centre[1]) < 1.0
     assert stream.getvalue().rstrip().endswith("12/12")
     assert stream.getvalue().count("\r") == 13
+
+
+def test_mp4_has_the_frames_asked_and_the_marker_moves(tmp_path):
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        imageio_ffmpeg = None
+    require(imageio_ffmpeg is not None, "imageio-ffmpeg (the optional MP4 writer) is missing")
+    scene = Scene.from_points([[0, 0], [40, 80], [120, 70], [160, 0]], kind="catmull-rom",
+                              size=(200, 150))
+    scene = replace(scene, animation=Animation(shape="circle", size=14.0),
+                    overlays=Overlays(control_points=False, control_graph=False))
+    target = tmp_path / "out.mp4"
+    animate(scene, target, frames=10, fps=5, progress=False)
+    reader = imageio_ffmpeg.read_frames(str(target))
+    meta = next(reader)
+    frames = [np.frombuffer(f, np.uint8).reshape(meta["size"][1], meta["size"][0], 3)
+              for f in reader]
+    assert len(frames) == 10 and meta["fps"] == 5
+    assert tuple(meta["size"]) == scene.size
+    # The marker moves: consecutive frames differ (beyond video compression noise).
+    pairs = zip(frames[:-1], frames[1:], strict=True)
+    assert all(np.abs(a.astype(float) - b).max() > 100 for a, b in pairs)
 
 
 def test_arrow_points_along_the_direction_of_travel():
