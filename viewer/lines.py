@@ -357,12 +357,19 @@ class LineRenderer:
         color: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
         diameter: float = 8.0,
         min_coverage: float = 0.0,
+        fill_color: Sequence[float] | None = None,
+        fill_diameter: float = 0.0,
     ) -> None:
         """Draw an anti-aliased disc of ``diameter`` pixels at each of ``centers`` (n, dim).
 
         A disc is a point sprite with the line stage's coverage ramp (disc.frag): one
         vertex and no geometry stage per disc, which matters with 10⁴ keys on llvmpipe.
         Discs wider than the driver's largest point are zero-length capsules instead.
+
+        With ``fill_color`` each disc is a ``color`` rim around a ``fill_diameter`` centre
+        of ``fill_color``, in the same pass. Such discs are opaque and two-coloured: draw
+        them with plain alpha blending in painter's order, not through
+        :class:`StrokeCompositor` (which paints one colour per stroke).
         """
         if not np.isfinite(diameter) or diameter <= 0:
             raise ValueError(f"diameter: expected a positive number of pixels, got {diameter!r}")
@@ -376,18 +383,22 @@ class LineRenderer:
             inside = (clip_w > 0) & (pixels >= 0).all(axis=1) & (pixels < viewport_size).all(axis=1)
             as_capsules = ~inside
         if as_capsules.any():
-            edge = pts[as_capsules]
-            self._draw(
-                np.repeat(edge, 2, axis=0),
-                np.zeros(2 * len(edge)),
-                moderngl.LINES,
-                mvp=mvp,
-                viewport_size=viewport_size,
-                color=color,
-                width=diameter,
-                dash=None,
-                min_coverage=min_coverage,
-            )
+            edge = np.repeat(pts[as_capsules], 2, axis=0)
+            layers = [(color, diameter)]
+            if fill_color is not None and fill_diameter > 0:
+                layers.append((fill_color, fill_diameter))
+            for layer_color, layer_diameter in layers:
+                self._draw(
+                    edge,
+                    np.zeros(len(edge)),
+                    moderngl.LINES,
+                    mvp=mvp,
+                    viewport_size=viewport_size,
+                    color=layer_color,
+                    width=layer_diameter,
+                    dash=None,
+                    min_coverage=min_coverage,
+                )
             pts = pts[~as_capsules]
         if len(pts) == 0:
             return
@@ -400,6 +411,9 @@ class LineRenderer:
         program["disc_diameter"].value = float(diameter)
         program["line_color"].value = _rgba(color)
         program["min_coverage"].value = float(min_coverage)
+        filled = fill_color is not None and fill_diameter > 0
+        program["fill_diameter"].value = float(fill_diameter) if filled else 0.0
+        program["fill_color"].value = _rgba(fill_color)[:3] if filled else (0.0, 0.0, 0.0)
         self.ctx.enable(moderngl.PROGRAM_POINT_SIZE)
         self._disc_vao.render(moderngl.POINTS, vertices=len(pts))
 

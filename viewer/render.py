@@ -178,12 +178,20 @@ class Renderer:
             dims = {curve.points.shape[1] for curve in curves}
             points = np.concatenate([_pad3(curve.points) for curve in curves]) \
                 if len(dims) > 1 else np.concatenate([curve.points for curve in curves])
-            for color, diameter in ((style.point_rim_color, style.point_diameter),
-                                    (style.point_fill_color, style.point_fill_diameter)):
-                # NB: no depth test: control points stay visible (and pickable) in 3D even
-                # where a curve passes in front of its own keys.
-                stroke(color, lambda m, c=color, d=diameter: lines.discs(
-                    points, color=c, diameter=d, min_coverage=m, **common))
+            # Opaque rim-and-fill discs in one pass, painted in order (each key on top of
+            # the ones before) with plain blending that leaves alpha at 0 for the strokes'
+            # coverage passes. NB: no depth test: control points stay visible (and
+            # pickable) in 3D even where a curve passes in front of its own keys.
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                              moderngl.ZERO, moderngl.ONE)
+            try:
+                lines.discs(points, color=style.point_rim_color, diameter=style.point_diameter,
+                            fill_color=style.point_fill_color,
+                            fill_diameter=style.point_fill_diameter, **common)
+            finally:
+                ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         check_gl_error(ctx, "after drawing the scene")
 
     def _draw_curves(self, scene, curves, colors, gpu_curves, mvp, viewport, depth) -> None:
