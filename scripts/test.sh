@@ -26,17 +26,26 @@ if [ ${#need_apt[@]} -gt 0 ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
 
-# A private virtual display for the window tests; stopped when this script exits.
-display_number=${SPLINEVIEW_TEST_DISPLAY:-97}
-Xvfb ":$display_number" -screen 0 1280x1024x24 -nolisten tcp >/dev/null 2>&1 &
+# A private virtual display for the window tests; stopped when this script exits. Xvfb
+# picks a free display number itself (-displayfd), so a stale lock or a display left by
+# another run cannot collide with ours.
+display_file=$(mktemp)
+Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp 3>"$display_file" >/dev/null 2>&1 &
 xvfb_pid=$!
-trap 'kill $xvfb_pid 2>/dev/null || true' EXIT
-for _ in $(seq 50); do
-    [ -e "/tmp/.X11-unix/X$display_number" ] && break
+trap 'kill $xvfb_pid 2>/dev/null || true; rm -f "$display_file"' EXIT
+for _ in $(seq 100); do
+    [ -s "$display_file" ] && break
     sleep 0.1
 done
-export DISPLAY=":$display_number"
+if [ ! -s "$display_file" ]; then
+    echo "scripts/test.sh: Xvfb did not start" >&2
+    exit 1
+fi
+export DISPLAY=":$(head -n 1 "$display_file")"
 export SPLINEVIEW_REFERENCE_PYTHON="$PWD/.venv-reference/bin/python"
 # llvmpipe renders identically run to run with a fixed thread count.
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
-exec .venv/bin/python -m pytest "$@"
+# Not exec: the EXIT trap must still stop Xvfb when pytest is done.
+status=0
+.venv/bin/python -m pytest "$@" || status=$?
+exit $status
