@@ -643,29 +643,32 @@ def _tangents(coeffs: np.ndarray, k: np.ndarray, u: np.ndarray, size: float) -> 
     return tangent
 
 
-def _initial_normal(coeffs3: np.ndarray, planar_2d: bool, tangent: np.ndarray) -> np.ndarray:
-    """A unit normal ⊥ ``tangent`` to start the frames from.
+def _plane_normal(coeffs3: np.ndarray, planar_2d: bool) -> np.ndarray | None:
+    """The unit normal of the plane a curve lies in (+z for 2D curves), or None.
 
-    2D curves (lifted to z = 0) and planar 3D curves start from ``n × T`` with ``n`` the
-    plane's normal, so the binormal is ``n`` (+z for 2D) and stays it. Otherwise the
-    principal normal at the start, or, on a straight start, the world axis least
-    aligned with the tangent, made orthogonal to it.
+    A curve is planar when its Bezier points are: their smallest singular value vanishes
+    next to the largest, and the second does not (collinear points span no one plane).
+    The sign makes the normal's largest component positive.
     """
     if planar_2d:
-        return np.array([-tangent[1], tangent[0], 0.0])
+        return np.array([0.0, 0.0, 1.0])
     control = _bezier_points(coeffs3).reshape(-1, 3)
     _, singular, axes = np.linalg.svd(control - control.mean(axis=0), full_matrices=False)
     largest = singular[0] if singular[0] > 0 else 1.0
-    candidate = None
     if singular[1] > 1e-12 * largest and singular[2] <= 1e-9 * largest:
-        plane_normal = axes[2] * np.sign(axes[2][np.argmax(np.abs(axes[2]))])
-        candidate = np.cross(plane_normal, tangent)
-    elif singular[2] > 1e-9 * largest:
-        second = _evaluate(coeffs3, np.array(0), np.array(0.0), nu=2)
-        principal = second - np.dot(second, tangent) * tangent
-        if np.linalg.norm(principal) > 1e-9 * np.linalg.norm(second):
-            candidate = principal
-    if candidate is None or np.linalg.norm(candidate) == 0.0:
+        return axes[2] * np.sign(axes[2][np.argmax(np.abs(axes[2]))])
+    return None
+
+
+def _initial_normal(coeffs3: np.ndarray, tangent: np.ndarray) -> np.ndarray:
+    """A unit normal ⊥ ``tangent`` to start the frames of a non-planar curve from.
+
+    The principal normal at the start, or, on a straight start, the world axis least
+    aligned with the tangent, made orthogonal to it.
+    """
+    second = _evaluate(coeffs3, np.array(0), np.array(0.0), nu=2)
+    candidate = second - np.dot(second, tangent) * tangent
+    if not np.linalg.norm(candidate) > 1e-9 * np.linalg.norm(second):
         axis = np.eye(3)[np.argmin(np.abs(tangent))]
         candidate = axis - np.dot(axis, tangent) * tangent
     return candidate / np.linalg.norm(candidate)
@@ -731,11 +734,12 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     The frame does not twist about the tangent and does not flip where the curvature
     vanishes (inflections, straight parts), unlike the Frenet frame.
 
-    Start: 2D curves (lifted to z = 0) and planar 3D curves begin with the normal in the
-    plane, ``N = n × T``, so the binormal is the plane normal (+z for 2D) all along;
-    other curves begin with the principal normal, or on a straight start with the world
-    axis least aligned with the tangent. Where ``P'`` vanishes the tangent is the
-    direction of travel (from ``P''``).
+    2D curves (lifted to z = 0) and planar 3D curves have the normal in the plane,
+    ``N = n × T``, and the plane normal as binormal (+z for 2D) all along: that is their
+    RMF exactly, so it is computed at ``t`` directly, without the stepping. Other curves
+    begin with the principal normal, or on a straight start with the world axis least
+    aligned with the tangent. Where ``P'`` vanishes the tangent is the direction of
+    travel (from ``P''``).
 
     Parameters
     ----------
@@ -765,16 +769,26 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     requested = _as_parameters(t, segments)
     coeffs3 = c if dim == 3 else np.concatenate([c, np.zeros((segments, 4, 1))], axis=2)
 
+    size = _geometry_scale(coeffs3)
+    plane = _plane_normal(coeffs3, dim == 2)
+    if plane is not None:
+        # NB: a planar curve's plane normal is itself rotation-minimizing (constant and
+        # ⊥ T), so its RMF is (T, n × T, n) in closed form: no stepping from t = 0.
+        k, u = _split_parameter(requested, segments)
+        tangent = _tangents(coeffs3, k, u, size)
+        normal = np.cross(plane, tangent)
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        return tangent, normal, np.cross(tangent, normal)
+
     grid = np.linspace(0.0, segments, _RMF_STEPS_PER_SEGMENT * segments + 1)
     grid = grid[grid <= requested.max()]  # the frame at t depends on [0, t] only
     merged = np.concatenate([grid, requested])
     order = np.argsort(merged, kind="stable")
     k, u = _split_parameter(merged[order], segments)
-    size = _geometry_scale(coeffs3)
     position = _evaluate(coeffs3, k, u)
     tangent = _tangents(coeffs3, k, u, size)
 
-    normal0 = _initial_normal(coeffs3, dim == 2, tangent[0])
+    normal0 = _initial_normal(coeffs3, tangent[0])
     rotation = _prefix_products(_reflection_steps(position, tangent))
     normal = rotation @ normal0
     # Remove the rounding drift of the long product: back to exactly ⊥ and unit length.

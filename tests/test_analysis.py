@@ -410,6 +410,26 @@ def test_tilted_planar_curve_keeps_the_plane_normal_as_binormal():
     assert abs(abs(binormal[0] @ plane[:, 2]) - 1.0) < 1e-12
 
 
+def test_planar_closed_form_agrees_with_the_stepped_rmf_of_a_nearly_planar_curve():
+    """Planar curves skip the stepping; a curve lifted 1e-7 off its plane is stepped by
+    double reflection from t = 0, and must give the same frames to about that lift."""
+    keys2 = np.random.default_rng(4).uniform(-3, 3, (7, 2))
+    planar = np.concatenate([keys2, np.zeros((7, 1))], axis=1)
+    lifted = planar.copy()
+    lifted[:, 2] = 1e-7 * np.random.default_rng(5).normal(size=7)
+    t = np.linspace(0, 6, 97)
+    closed_form = frames(scipy_coeffs(CubicSpline(np.arange(7), planar, bc_type="natural")), t)
+    coeffs = scipy_coeffs(CubicSpline(np.arange(7), lifted, bc_type="natural"))
+    assert analysis._plane_normal(coeffs, False) is None  # really takes the stepped path
+    stepped = frames(coeffs, t)
+    np.testing.assert_allclose(stepped[0], closed_form[0], atol=1e-6)  # the tangents
+    # Rotation-minimizing frames along one curve differ by a constant turn about the
+    # tangent (whatever normal each one started from): the angle between them is fixed.
+    tangent, a, b = closed_form[0], closed_form[1], stepped[1]
+    angle = np.arctan2(np.einsum("ij,ij->i", np.cross(a, b), tangent), np.einsum("ij,ij->i", a, b))
+    assert np.ptp(np.unwrap(angle)) < 1e-5
+
+
 def test_straight_line_frames_are_constant():
     d = np.array([1.0, 2.0, 2.0])
     coeffs = np.stack([np.stack([0 * d, d, d, 0 * d]), np.stack([0 * d, 0 * d, 3 * d, 2 * d])])

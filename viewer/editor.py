@@ -299,7 +299,9 @@ class Editor:
         self._drag: _Drag | None = None
         self._last_down: tuple[float, np.ndarray] | None = None
         self._curves: list[Any] = [None] * len(scene.curves)
-        self._arc_tables: dict[int, np.ndarray] = {}
+        # Per curve: arc-length parameters of the marker's stops and the frames there,
+        # made once per edit (frames of a 3D curve step along it from t = 0).
+        self._arc_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._joints: dict[int, list[Any]] = {}
         self._changed: set[int] = set(range(len(scene.curves)))
         self._cameras: dict[str, Camera] = {}
@@ -1279,11 +1281,21 @@ class Editor:
         curve = self.curve(index)
         table = self._arc_tables.get(index)
         if table is None:
-            table = self._arc_tables[index] = curve.arc_length_parameters(ANIMATION_SAMPLES)
-        t = float(np.interp(self.phase * (len(table) - 1), np.arange(len(table)), table))
+            stops = curve.arc_length_parameters(ANIMATION_SAMPLES)
+            tangents, normals, _ = curve.frames(stops)
+            table = self._arc_tables[index] = (stops, tangents, normals)
+        stops, tangents, normals = table
+        where = self.phase * (len(stops) - 1)
+        low = min(int(where), len(stops) - 2)
+        fraction = where - low
+        t = (1 - fraction) * stops[low] + fraction * stops[low + 1]
         position = _pad3(curve.evaluate(np.array([t])))[0]
-        tangent, normal, _ = curve.frames(np.array([t]))
-        return position, tangent[0], normal[0]
+        # Between two stops the frame is blended and made orthonormal again.
+        tangent = (1 - fraction) * tangents[low] + fraction * tangents[low + 1]
+        tangent /= np.linalg.norm(tangent)
+        normal = (1 - fraction) * normals[low] + fraction * normals[low + 1]
+        normal -= (normal @ tangent) * tangent
+        return position, tangent, normal / np.linalg.norm(normal)
 
     def overlay_primitives(self) -> list[Primitive]:
         """What the window draws over the scene, in framebuffer pixels: ghost handles,
