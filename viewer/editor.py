@@ -1203,7 +1203,7 @@ class Editor:
         Examples
         --------
         >>> [row.text for row in Editor(Scene.demo()).panel()][:2]
-        ['curve 0/6: natural (open)', '7 keys, 6 segments']
+        ['curves[0] of 6: natural (open)', '7 keys, 6 segments']
         """
         rows: list[PanelRow] = []
         index = self.active_curve

@@ -16,13 +16,14 @@ Example
 -------
 >>> import splines as sp
 >>> from viewer.context import create_offscreen_context
->>> ctx = create_offscreen_context()                               # doctest: +SKIP
->>> pipeline = CurvePipeline(ctx)                                  # doctest: +SKIP
+>>> ctx = create_offscreen_context()
+>>> pipeline = CurvePipeline(ctx)
 >>> gpu_curve = pipeline.upload(sp.CatmullRomSpline([[0, 0], [1, 2], [3, 2], [4, 0]]))
 >>> samples = pipeline.read_back(gpu_curve, mvp=np.eye(4), viewport=(64, 64),
-...                              fixed_level=8)                    # doctest: +SKIP
->>> samples.shape                                                  # doctest: +SKIP
+...                              fixed_level=8)
+>>> samples.shape
 (3, 9, 3)
+>>> pipeline.release(); ctx.release()
 """
 
 from __future__ import annotations

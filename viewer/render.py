@@ -15,7 +15,7 @@ math: samples, hulls and tangents come from ``splines``.
 Example
 -------
 >>> from viewer.scene import Scene
->>> image = render(Scene.demo(), size=(600, 400))     # doctest: +SKIP
+>>> image = render(Scene.demo(), size=(600, 400))
 >>> image.size
 (600, 400)
 """
