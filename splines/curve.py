@@ -53,7 +53,14 @@ class Curve:
     @cached_property
     def segments(self) -> int:
         """Number of cubic segments."""
-        return len(self.patch_indices())
+        return len(self._patches)
+
+    @cached_property
+    def _patches(self) -> np.ndarray:
+        # NB: curves never change, so the patch windows are computed once and shared.
+        patches = self.patch_indices()
+        patches.setflags(write=False)
+        return patches
 
     @property
     def basis(self) -> np.ndarray:
@@ -92,7 +99,7 @@ class Curve:
         a plain copy instead of a gather of every (segment, 4) index.
         """
         keys = self.key_points
-        patches = self.patch_indices()
+        patches = self._patches
         count, dim = keys.shape
         segments = len(patches)
         stride = int(patches[1, 0] - patches[0, 0]) % count if segments > 1 else 1
@@ -230,7 +237,7 @@ class Curve:
         # analysis numbers a joint by the segment starting there; report the user's key
         # instead: the second key of that segment's window (for Bezier the shared control
         # point 3j, for B-splines the point whose weight peaks at the joint).
-        patches = self.patch_indices()
+        patches = self._patches
         column = 0 if self.kind == "bezier" else 1
         n = len(self._points)
         return [

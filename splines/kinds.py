@@ -62,6 +62,30 @@ def _end_tangent_arguments(
     )
 
 
+def _end_tangents(
+    points: np.ndarray,
+    second_in: np.ndarray | None,
+    second_last_out: np.ndarray | None,
+    start_tangent: np.ndarray | None,
+    end_tangent: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """An open curve's (start, end) tangents from its end conditions.
+
+    Natural: ``P''(0) = 0`` on the first segment gives ``D₀ = (3 (p₁ − p₀) − D₁⁻) / 2``
+    from the second key's incoming tangent ``second_in``, and likewise at the end from the
+    second-to-last key's outgoing one. With two keys both ends are natural at once:
+    ``D₀ = D₁ = p₁ − p₀`` (the inner tangents are not used). Clamped: as given.
+    """
+    if start_tangent is not None:
+        return start_tangent, end_tangent
+    if len(points) == 2:
+        chord = points[1] - points[0]
+        return chord, chord.copy()
+    start = (3.0 * (points[1] - points[0]) - second_in) / 2.0
+    end = (3.0 * (points[-1] - points[-2]) - second_last_out) / 2.0
+    return start, end
+
+
 def _set_open_end_tangents(
     points: np.ndarray,
     incoming: np.ndarray,
@@ -69,19 +93,10 @@ def _set_open_end_tangents(
     start_tangent: np.ndarray | None,
     end_tangent: np.ndarray | None,
 ) -> None:
-    """Fill the end tangents of an open curve in place (natural or clamped ends).
-
-    Natural: ``P''(0) = 0`` on the first segment gives ``D₀ = (3 (p₁ − p₀) − D₁⁻) / 2`` and
-    likewise at the end. With two keys both ends are natural at once: ``D₀ = D₁ = p₁ − p₀``.
-    """
-    if start_tangent is not None:
-        outgoing[0] = start_tangent
-        incoming[-1] = end_tangent
-    elif len(points) == 2:
-        outgoing[0] = incoming[-1] = points[1] - points[0]
-    else:
-        outgoing[0] = (3.0 * (points[1] - points[0]) - incoming[1]) / 2.0
-        incoming[-1] = (3.0 * (points[-1] - points[-2]) - outgoing[-2]) / 2.0
+    """Fill the end tangents of an open curve in place (:func:`_end_tangents`)."""
+    outgoing[0], incoming[-1] = _end_tangents(
+        points, incoming[1], outgoing[-2], start_tangent, end_tangent
+    )
     # An open curve never uses the incoming tangent of its first key nor the outgoing one
     # of its last; repeat the used one so displays and exports have something sensible.
     incoming[0] = outgoing[0]
@@ -276,12 +291,20 @@ class KochanekBartelsSpline(_HermiteForm):
         self.tcb = np.stack([self.tension, self.bias, self.continuity_parameter], axis=1)
         start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
         self.ends = ends
-        out_prev, out_next, in_prev, in_next = (
-            w[:, None]
-            for w in kochanek_bartels_tangent_weights(
-                self.tension, self.bias, self.continuity_parameter
+        # NB: parameters given as scalars give scalar weights: whole-array products then,
+        # instead of broadcasting a column over (n, dim) rows.
+        if all(np.ndim(x) == 0 for x in (tension, bias, continuity)):
+            weights = kochanek_bartels_tangent_weights(
+                self.tension[0], self.bias[0], self.continuity_parameter[0]
             )
-        )
+        else:
+            weights = tuple(
+                w[:, None]
+                for w in kochanek_bartels_tangent_weights(
+                    self.tension, self.bias, self.continuity_parameter
+                )
+            )
+        out_prev, out_next, in_prev, in_next = weights
         previous = np.empty_like(points)  # d⁻ at each key (wrapping at key 0)
         np.subtract(points[1:], points[:-1], out=previous[1:])
         previous[0] = points[0] - points[-1]
@@ -448,20 +471,18 @@ class _CardinalForm:
                 'tension: with tension 1 every cardinal tangent is zero, so ends="clamped" '
                 "cannot be met; use another tension or natural ends"
             )
-        incoming = np.zeros_like(points)
-        outgoing = np.zeros_like(points)
-        if n > 2:
-            inner = s * (points[2:] - points[:-2])
-            incoming[1:-1] = outgoing[1:-1] = inner
-        _set_open_end_tangents(points, incoming, outgoing, start_tangent, end_tangent)
+        # Only the tangents next to the ends are needed: s (p₂ − p₀) and s (p_n−1 − p_n−3).
+        second = s * (points[2] - points[0]) if n > 2 else None
+        second_last = s * (points[-1] - points[-3]) if n > 2 else None
+        start, end = _end_tangents(points, second, second_last, start_tangent, end_tangent)
         keys = np.empty((n + 2, points.shape[1]))
         keys[1:-1] = points
         if s == 0.0:
             keys[0] = 2.0 * points[0] - points[1]
             keys[-1] = 2.0 * points[-1] - points[-2]
         else:
-            keys[0] = points[1] - outgoing[0] / s
-            keys[-1] = points[-2] + incoming[-1] / s
+            keys[0] = points[1] - start / s
+            keys[-1] = points[-2] + end / s
         keys.setflags(write=False)
         self.key_points = keys
         self.key_offset = 1
