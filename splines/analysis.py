@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .basis import POWER_TO_BEZIER
+
 __all__ = [
     "Joint",
     "continuity",
@@ -73,8 +75,7 @@ def _as_coeffs(coeffs: np.ndarray) -> np.ndarray:
 
 def _bezier_points(coeffs: np.ndarray) -> np.ndarray:
     """Exact Bezier control points (segments, 4, dim) of each power-basis segment."""
-    a, b, c, d = coeffs[:, 0], coeffs[:, 1], coeffs[:, 2], coeffs[:, 3]
-    return np.stack([d, d + c / 3.0, d + (2.0 * c + b) / 3.0, a + b + c + d], axis=1)
+    return np.matmul(POWER_TO_BEZIER, coeffs)
 
 
 def _geometry_scale(coeffs: np.ndarray) -> float:
