@@ -23,6 +23,8 @@ Catmull-Rom, ``t = 1`` gives zero tangents, ``t < 0`` loosens. three.js's
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -553,13 +555,20 @@ class CardinalSpline(Curve):
     def patch_indices(self) -> np.ndarray:
         return self._form.patch_indices()
 
+    @cached_property
+    def _tangents(self) -> tuple[np.ndarray, np.ndarray]:
+        tangents = self._form.tangents()
+        for array in tangents:
+            array.setflags(write=False)  # shared between calls, like the points
+        return tangents
+
     @property
     def tangents_in(self) -> np.ndarray:
-        return self._form.tangents()[0]
+        return self._tangents[0]
 
     @property
     def tangents_out(self) -> np.ndarray:
-        return self._form.tangents()[1]
+        return self._tangents[1]
 
 
 class BezierSpline(Curve):
