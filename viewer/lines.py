@@ -383,20 +383,19 @@ class LineRenderer:
             inside = (clip_w > 0) & (pixels >= 0).all(axis=1) & (pixels < viewport_size).all(axis=1)
             as_capsules = ~inside
         if as_capsules.any():
-            edge = np.repeat(pts[as_capsules], 2, axis=0)
+            # Zero-length segments: the line stage's capsules are discs then.
+            edge = pts[as_capsules]
             layers = [(color, diameter)]
             if fill_color is not None and fill_diameter > 0:
                 layers.append((fill_color, fill_diameter))
             for layer_color, layer_diameter in layers:
-                self._draw(
+                self.segments(
                     edge,
-                    np.zeros(len(edge)),
-                    moderngl.LINES,
+                    edge,
                     mvp=mvp,
                     viewport_size=viewport_size,
                     color=layer_color,
                     width=layer_diameter,
-                    dash=None,
                     min_coverage=min_coverage,
                 )
             pts = pts[~as_capsules]
