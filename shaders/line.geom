@@ -12,8 +12,9 @@
 // Uniforms: viewport_size (vec2, px), line_width (float, px); with STYLE_FROM_RECORDS
 //           (batched curves) the width, colour and dashes come from the curve's record
 //           instead (curve.tese's te_color, te_style) and go on to line.frag as g_*
-// Outputs:  one quad (4-vertex triangle strip) covering the capsule plus a 1 px margin for
-//           the anti-aliasing ramp; to line.frag the segment's end points in window
+// Outputs:  one quad (4-vertex triangle strip) covering the capsule and its 0.5 px
+//           anti-aliasing ramp, plus aa_margin_px (uniform: 0.5 for multisampled targets,
+//           1/32 otherwise); to line.frag the segment's end points in window
 //           pixels and v_along at the segment start.
 // Segments crossing the near plane are clipped to it in clip space before the divide.
 // Halos (viewer.layers.halo_layer), off unless set: depth_offset = (slope px, constant
@@ -31,6 +32,7 @@ in float v_along[];
 uniform vec2 viewport_size;
 uniform vec2 depth_offset;
 uniform vec2 halo;
+uniform float aa_margin_px;
 
 #ifdef STYLE_FROM_RECORDS
 // Batched curves: each line piece's style comes from its curve's record, read by
@@ -91,7 +93,12 @@ void main() {
     // NB: a zero-length segment is a disc; control points are drawn that way.
     vec2 dir = len > 1e-6 ? seg / len : vec2(1.0, 0.0);
     vec2 normal = vec2(-dir.y, dir.x);
-    float reach = 0.5 * line_width + 1.0;  // half width + the 0.5 px ramp + 0.5 px margin
+    // Half the width + the 0.5 px ramp: line.frag's coverage is 0 beyond that. NB: without
+    // multisampling a fragment is shaded only where its centre lies in the quad, so that
+    // reach is exact and the margin only absorbs the rasterizer's 1/256 px snapping; with
+    // it, a pixel whose centre is outside but some samples inside still takes the
+    // centre's coverage, so the quad keeps 0.5 px more (viewer.gl.lines.aa_margin_px).
+    float reach = 0.5 * line_width + 0.5 + aa_margin_px;
     float z0 = p0.z / p0.w;
     float z1 = p1.z / p1.w;
     if (depth_offset.x > 0.0 || depth_offset.y > 0.0) {

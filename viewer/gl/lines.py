@@ -17,6 +17,7 @@ starts: clear it with alpha 0 and read back RGB only.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -24,13 +25,16 @@ import numpy as np
 from viewer.camera import fold_origin, gl_matrix, local_origin, project_to_pixels
 from viewer.gl.glsl import build_program
 
-__all__ = ["LineRenderer", "StrokeCompositor", "polyline_along", "line_program"]
+__all__ = ["LineRenderer", "StrokeCompositor", "aa_margin_px", "polyline_along", "line_program"]
 
 RGBA = tuple[float, float, float, float]
 
 
-def line_program(ctx: moderngl.Context) -> moderngl.Program:
+def line_program(ctx: moderngl.Context, *, solid: bool = False) -> moderngl.Program:
     """Link ``line.vert -> line.geom -> line.frag``, the program for CPU polylines.
+
+    ``solid=True`` links the variant without dashes (``SOLID_STROKE``), which shades
+    undashed strokes faster on llvmpipe.
 
     Examples
     --------
@@ -38,7 +42,26 @@ def line_program(ctx: moderngl.Context) -> moderngl.Program:
     >>> sorted(name for name in program)       # doctest: +SKIP
     ['dash_gap', 'dash_length', 'in_along', 'in_position', 'line_color', ...]
     """
-    return build_program(ctx, vertex="line.vert", geometry="line.geom", fragment="line.frag")
+    return build_program(ctx, vertex="line.vert", geometry="line.geom", fragment="line.frag",
+                         defines={"SOLID_STROKE": "1"} if solid else None)
+
+
+def aa_margin_px(ctx: moderngl.Context) -> float:
+    """The line stage's quad margin (``aa_margin_px`` in line.geom) for the bound framebuffer.
+
+    Beyond the stroke's half width and 0.5 px ramp, a quad needs only 1/32 px (for the
+    rasterizer's snapping) where fragments are shaded at pixel centres, and 0.5 px where
+    the framebuffer is multisampled (a pixel whose centre lies outside the quad may still
+    cover samples, which then take the centre's coverage). An unknown framebuffer gets the
+    wide one. Thinner quads are fewer fragments: a tenth off a 2D frame of 1000 curves.
+
+    Examples
+    --------
+    >>> aa_margin_px(ctx)                       # doctest: +SKIP
+    0.03125
+    """
+    fbo = ctx.fbo
+    return 1.0 / 32.0 if fbo is not None and fbo.samples == 0 else 0.5
 
 
 def polyline_along(pixels: np.ndarray) -> np.ndarray:
@@ -215,12 +238,16 @@ class LineRenderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self.program = line_program(ctx)
+        self.solid_program = line_program(ctx, solid=True)
+        #: The quads' margin (:func:`aa_margin_px`); the renderer sets it for its target.
+        self.aa_margin_px = 0.5
         self.disc_program = build_program(ctx, vertex="disc.vert", fragment="disc.frag")
         # Point sprites larger than the driver allows fall back to zero-length capsules.
         self._max_point_size = float(ctx.info["GL_POINT_SIZE_RANGE"][1])
         self._capacity = 0
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
+        self._solid_vao: moderngl.VertexArray | None = None
         self._disc_vao: moderngl.VertexArray | None = None
         self._reserve(256)
 
@@ -228,12 +255,15 @@ class LineRenderer:
         if vertices <= self._capacity:
             return
         capacity = max(vertices, 2 * self._capacity)
-        for obj in (self._vao, self._disc_vao, self._buffer):
+        for obj in (self._vao, self._solid_vao, self._disc_vao, self._buffer):
             if obj is not None:
                 obj.release()
         self._buffer = self.ctx.buffer(reserve=capacity * self._VERTEX_BYTES, dynamic=True)
         self._vao = self.ctx.vertex_array(
             self.program, [(self._buffer, "3f 1f", "in_position", "in_along")]
+        )
+        self._solid_vao = self.ctx.vertex_array(
+            self.solid_program, [(self._buffer, "3f 4x", "in_position")]
         )
         self._disc_vao = self.ctx.vertex_array(
             self.disc_program, [(self._buffer, "3f 4x", "in_position")]
@@ -267,15 +297,25 @@ class LineRenderer:
         vertices[:, 3] = along
         self._reserve(count)
         self._buffer.write(vertices.tobytes())
-        program = self.program
+        program, vao = (self.solid_program, self._solid_vao) if dash is None else (
+            self.program, self._vao)
         program["mvp"].write(gl_matrix(mvp))
         program["viewport_size"].value = tuple(float(v) for v in viewport_size)
         program["line_width"].value = float(width)
         program["line_color"].value = _rgba(color)
-        program["dash_length"].value = dash_length
-        program["dash_gap"].value = dash_gap
         program["min_coverage"].value = float(min_coverage)
-        self._vao.render(mode, vertices=count)
+        program["aa_margin_px"].value = self.aa_margin_px
+        if dash is not None:
+            program["dash_length"].value = dash_length
+            program["dash_gap"].value = dash_gap
+        vao.render(mode, vertices=count)
+
+    def set_uniform(self, name: str, value: Any) -> None:
+        """Set a line-stage uniform (``depth_fade``, ``depth_offset``) on both programs,
+        where the linker kept it."""
+        for program in (self.program, self.solid_program):
+            if name in program:
+                program[name].value = value
 
     def polyline(
         self,
@@ -480,10 +520,11 @@ class LineRenderer:
 
     def release(self) -> None:
         """Free the GL objects."""
-        for obj in (self._vao, self._disc_vao, self._buffer, self.program, self.disc_program):
+        for obj in (self._vao, self._solid_vao, self._disc_vao, self._buffer, self.program,
+                    self.solid_program, self.disc_program):
             if obj is not None:
                 obj.release()
-        self._vao = self._disc_vao = self._buffer = None
+        self._vao = self._solid_vao = self._disc_vao = self._buffer = None
         self._capacity = 0
 
 

@@ -66,7 +66,8 @@ __all__ = [
 # The stages after curve.tese: line.geom/line.frag draw (viewer/gl/lines.py's line stage,
 # with each piece's style from its curve's record), readback.geom/readback.frag write
 # positions into a float32 target.
-_LAST_STAGES = {"draw": ("line.geom", "line.frag"), "readback": ("readback.geom", "readback.frag")}
+_LAST_STAGES = {"draw": ("line.geom", "line.frag"), "draw_solid": ("line.geom", "line.frag"),
+                "readback": ("readback.geom", "readback.frag")}
 _READBACK_WIDTH = 4096
 # NB: llvmpipe restarts gl_PrimitiveID every 256 patches within one draw call (measured with
 # Mesa 22.3), so read-back, which uses it as the segment index, draws 256 patches at a time.
@@ -183,6 +184,9 @@ class CurvePipeline:
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
+        #: The line stage's quad margin (:func:`viewer.gl.lines.aa_margin_px`); the
+        #: renderer sets it for its target.
+        self.aa_margin_px = 0.5
         self._programs: dict[str, moderngl.Program] = {}
         self._max_level: int | None = None
         # NB: weak, so curves the caller drops (or releases) do not pile up here.
@@ -200,8 +204,11 @@ class CurvePipeline:
         if program is None:
             geometry, fragment = _LAST_STAGES[name]
             defines = spline_defines()
-            if name == "draw":
+            if name.startswith("draw"):
                 defines["STYLE_FROM_RECORDS"] = "1"
+            if name == "draw_solid":
+                # Undashed runs: line.frag without its dash search (viewer.gl.lines).
+                defines["SOLID_STROKE"] = "1"
             program = build_program(
                 self.ctx, vertex="curve.vert", tess_control="curve.tesc",
                 tess_evaluation="curve.tese", geometry=geometry, fragment=fragment,
@@ -265,6 +272,7 @@ class CurvePipeline:
             # Fully covered strokes unless the caller asks otherwise: uniforms keep their
             # values between draws, so set the line stage's optional one each time.
             "min_coverage": 0.0,
+            "aa_margin_px": self.aa_margin_px,
             **(uniforms or {}),
         })
 
@@ -289,7 +297,10 @@ class CurvePipeline:
         >>> for run in batch.runs:
         ...     pipeline.draw_run(batch, run, mvp=mvp, viewport=(800, 600))   # doctest: +SKIP
         """
-        program = self._program("draw")
+        # NB: a run is one dash pattern (batch.runs splits where it changes), so an
+        # undashed one takes the program without dashes. (The halos' run spans curves of
+        # any dashes with run.dash None: halos are drawn undashed anyway.)
+        program = self._program("draw" if run.dash is not None else "draw_solid")
         batch.set_view(mvp)
         self._draw_uniforms(program, viewport, tolerance_px, fixed_level, uniforms)
         self._render_patches(program, batch, run.first_patch, run.patches)

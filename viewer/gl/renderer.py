@@ -34,7 +34,7 @@ from PIL import Image
 from viewer.camera import orthographic, view_projection
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
-from viewer.gl.lines import LineRenderer, StrokeCompositor
+from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
 from viewer.gl.pipeline import CurvePipeline
 from viewer.gl.text import TextRenderer
 from viewer.gl.tubes import TubeRenderer
@@ -187,6 +187,10 @@ class Renderer:
         """Draw layers bottom to top; "pixels" layers through a window-pixel view."""
         pixels = orthographic(0, viewport[0], 0, viewport[1])
         self._synced: tuple | None = None
+        margin = aa_margin_px(self.ctx)
+        self.lines.aa_margin_px = margin
+        if self.pipeline is not None:
+            self.pipeline.aa_margin_px = margin
         for layer in layers:
             matrix = pixels if layer.space == "pixels" else mvp
             self._set_depth_fade(layer.depth_fade)
@@ -217,14 +221,12 @@ class Renderer:
     def _set_depth_fade(self, fade: Sequence[float] | None) -> None:
         """The layer's depth fade for the line stage (both programs); none is (0, 0, 0)."""
         self._fade = tuple(float(v) for v in fade) if fade is not None else (0.0, 0.0, 0.0)
-        if "depth_fade" in self.lines.program:
-            self.lines.program["depth_fade"].value = self._fade
+        self.lines.set_uniform("depth_fade", self._fade)
 
     def _set_depth_offset(self, offset: Sequence[float] | None) -> None:
         """The layer's depth offset (the halos') for the line stage; none is (0, 0)."""
         self._offset = tuple(float(v) for v in offset) if offset is not None else (0.0, 0.0)
-        if "depth_offset" in self.lines.program:
-            self.lines.program["depth_offset"].value = self._offset
+        self.lines.set_uniform("depth_offset", self._offset)
 
     def _flush(self, strokes: list[Any], mvp: np.ndarray, viewport: tuple[int, int],
                depth_test: bool) -> None:
