@@ -7,13 +7,16 @@
 // line.frag's zero-length capsule; the fill blends into the rim by its own ramp.
 // Inputs:   gl_PointCoord (0..1 across the sprite of disc_diameter + 2 px)
 // Uniforms: disc_diameter (px), line_color (RGBA, straight alpha), min_coverage,
-//           fill_diameter (px; 0 = one colour), fill_color (RGB)
+//           fill_diameter (px; 0 = one colour), fill_color (RGB), composite_over (as
+//           line.frag's)
 // Output:   frag_color = (mix(line_color.rgb, fill_color, fill coverage),
 //                         line_color.a * coverage), as line.frag
 
 uniform float disc_diameter;
 uniform vec4 line_color;
 uniform float min_coverage;
+// (r, g, b, 1): paint over that colour in one pass (StrokeCompositor's direct strokes).
+uniform vec4 composite_over;
 uniform float fill_diameter;
 uniform vec3 fill_color;
 
@@ -25,4 +28,6 @@ void main() {
     if (coverage <= min_coverage) discard;
     float fill = fill_diameter > 0.0 ? clamp(0.5 * fill_diameter + 0.5 - radius_px, 0.0, 1.0) : 0.0;
     frag_color = vec4(mix(line_color.rgb, fill_color, fill), line_color.a * coverage);
+    if (composite_over.a > 0.0)   // as line.frag (one-colour discs only)
+        frag_color = vec4(mix(composite_over.rgb, frag_color.rgb, frag_color.a), 0.0);
 }

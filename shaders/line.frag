@@ -21,13 +21,18 @@
 //           depth = gl_FragCoord.z (viewer.layers.depth_fade_factor); (0, 0, 0), the
 //           default of a uniform never set, changes nothing
 // Output:   frag_color = (line_color.rgb, line_color.a * coverage): blend with
-//           (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), or through viewer/lines.py's StrokeCompositor.
+//           (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), or through viewer/lines.py's StrokeCompositor;
+//           with composite_over = (rgb, 1) (uniform, else zeros), the stroke's colour over
+//           that rgb, mix(rgb, line_color.rgb, line_color.a * coverage), and alpha 0, for
+//           MIN or MAX blending (viewer.gl.lines.direct_blend_equation).
 
 flat in vec2 g_start;
 flat in vec2 g_end;
 flat in float g_along;
 
 uniform float min_coverage;
+// (r, g, b, 1): paint over that colour in one pass (StrokeCompositor's direct strokes).
+uniform vec4 composite_over;
 uniform vec3 depth_fade;
 #ifdef STYLE_FROM_RECORDS
 flat in vec4 g_color;
@@ -90,4 +95,6 @@ void main() {
         coverage *= 1.0 - depth_fade.x * clamp(far, 0.0, 1.0);
     }
     frag_color = vec4(line_color.rgb, line_color.a * coverage);
+    if (composite_over.a > 0.0)
+        frag_color = vec4(mix(composite_over.rgb, line_color.rgb, frag_color.a), 0.0);
 }

@@ -25,7 +25,14 @@ import numpy as np
 from viewer.camera import fold_origin, gl_matrix, local_origin, project_to_pixels
 from viewer.gl.glsl import build_program
 
-__all__ = ["LineRenderer", "StrokeCompositor", "aa_margin_px", "polyline_along", "line_program"]
+__all__ = [
+    "LineRenderer",
+    "StrokeCompositor",
+    "aa_margin_px",
+    "direct_blend_equation",
+    "polyline_along",
+    "line_program",
+]
 
 RGBA = tuple[float, float, float, float]
 
@@ -115,6 +122,33 @@ def _write_masks(
     fbo.ctx.viewport = viewport
 
 
+def direct_blend_equation(color: Sequence[float], over: Sequence[float]) -> int | None:
+    """The blend equation that paints a stroke of ``color`` over ``over`` in one pass, or None.
+
+    The stroke's colour at a pixel is ``over + (color - over) · a`` (a = opacity ×
+    coverage, what the resolve pass would paint), computed in line.frag when its
+    ``composite_over`` uniform is set. Where capsules overlap, the largest coverage must
+    win: that colour moves monotonically from ``over`` toward ``color`` in each channel as
+    ``a`` grows, so ``MIN`` blending picks it where ``color`` is no lighter than ``over``
+    in every channel, ``MAX`` where it is no darker; a colour lighter in one channel and
+    darker in another has no single equation and gets the two passes. Only valid over
+    pixels that hold ``over`` (a freshly cleared background).
+
+    Examples
+    --------
+    >>> direct_blend_equation((0.1, 0.4, 0.7), (1.0, 1.0, 1.0)) == moderngl.MIN
+    True
+    >>> direct_blend_equation((1.0, 0.0, 0.0), (0.5, 0.5, 0.5)) is None
+    True
+    """
+    difference = [float(c) - float(o) for c, o in zip(color[:3], over[:3], strict=True)]
+    if all(d <= 0.0 for d in difference):
+        return moderngl.MIN
+    if all(d >= 0.0 for d in difference):
+        return moderngl.MAX
+    return None
+
+
 class StrokeCompositor:
     """Blend each stroke once per pixel, however many of its capsules overlap there.
 
@@ -143,9 +177,10 @@ class StrokeCompositor:
     def stroke(
         self,
         color: Sequence[float],
-        draw: Callable[[float], None],
+        draw: Callable[..., None],
         *,
         depth_test: bool = False,
+        over: Sequence[float] | None = None,
     ) -> None:
         """Draw one stroke of ``color`` (RGB or RGBA, 0..1); ``draw(min_coverage)`` draws it.
 
@@ -157,9 +192,29 @@ class StrokeCompositor:
         a coverage pass tested against the depth of earlier strokes but writing none — a
         stroke must not hide its own overlapping capsules — and, after the resolve, a
         depth-only pass with ``min_coverage = 0.5`` that records where this stroke is.
+
+        ``over`` (RGB) says that every pixel the stroke can touch holds that colour (the
+        background, just cleared): then, in 2D, a stroke whose colour lies on one side of
+        it in every channel is painted in one pass with no resolve —
+        ``draw(0.0, composite_over=(r, g, b, 1.0))``, which ``draw`` must hand to the
+        ``composite_over`` uniform (see :func:`direct_blend_equation`). Otherwise ``draw``
+        is called as above.
         """
         rgba = _rgba(color)
         ctx, fbo = self.ctx, self.ctx.fbo
+        equation = None if depth_test or over is None else direct_blend_equation(rgba, over)
+        if equation is not None:
+            _write_masks(fbo, color=(True, True, True, False))   # alpha stays 0
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_equation = equation
+            try:
+                draw(0.0, composite_over=(*(float(c) for c in over[:3]), 1.0))
+            finally:
+                _write_masks(fbo, color=(True, True, True, True))
+                ctx.blend_equation = moderngl.FUNC_ADD
+                ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            return
         _write_masks(fbo, color=(False, False, False, True))
         ctx.enable(moderngl.BLEND)
         ctx.blend_equation = moderngl.MAX
@@ -282,6 +337,7 @@ class LineRenderer:
         width: float,
         dash: tuple[float, float] | None,
         min_coverage: float,
+        composite_over: Sequence[float] | None,
     ) -> None:
         if not np.isfinite(width) or width <= 0:
             raise ValueError(f"width: expected a positive number of pixels, got {width!r}")
@@ -305,6 +361,9 @@ class LineRenderer:
         program["line_color"].value = _rgba(color)
         program["min_coverage"].value = float(min_coverage)
         program["aa_margin_px"].value = self.aa_margin_px
+        # NB: set on every draw (uniforms persist): only StrokeCompositor's one-pass
+        # strokes paint over a known colour.
+        program["composite_over"].value = _over(composite_over)
         if dash is not None:
             program["dash_length"].value = dash_length
             program["dash_gap"].value = dash_gap
@@ -328,6 +387,7 @@ class LineRenderer:
         closed: bool = False,
         dash: tuple[float, float] | None = None,
         min_coverage: float = 0.0,
+        composite_over: Sequence[float] | None = None,
     ) -> None:
         """Draw one polyline through ``points`` (n, dim), closed back to the start if asked.
 
@@ -353,6 +413,7 @@ class LineRenderer:
             width=width,
             dash=dash,
             min_coverage=min_coverage,
+            composite_over=composite_over,
         )
 
     def polylines(
@@ -366,6 +427,7 @@ class LineRenderer:
         width: float = 1.0,
         dash: tuple[float, float] | None = None,
         min_coverage: float = 0.0,
+        composite_over: Sequence[float] | None = None,
     ) -> None:
         """Draw many polylines in one draw call: every segment of every path as a line pair.
 
@@ -413,7 +475,8 @@ class LineRenderer:
             along[0::2] = along_end - steps
             along[1::2] = along_end
         self._draw(pairs, along, moderngl.LINES, mvp=mvp, viewport_size=viewport_size,
-                   color=color, width=width, dash=dash, min_coverage=min_coverage)
+                   color=color, width=width, dash=dash, min_coverage=min_coverage,
+                   composite_over=composite_over)
 
     def segments(
         self,
@@ -426,6 +489,7 @@ class LineRenderer:
         width: float = 1.0,
         dash: tuple[float, float] | None = None,
         min_coverage: float = 0.0,
+        composite_over: Sequence[float] | None = None,
     ) -> None:
         """Draw independent segments ``starts[i] -> ends[i]`` (each (n, dim)); dashes restart
         at every segment's start."""
@@ -447,6 +511,7 @@ class LineRenderer:
             width=width,
             dash=dash,
             min_coverage=min_coverage,
+            composite_over=composite_over,
         )
 
     def discs(
@@ -460,6 +525,7 @@ class LineRenderer:
         min_coverage: float = 0.0,
         fill_color: Sequence[float] | None = None,
         fill_diameter: float = 0.0,
+        composite_over: Sequence[float] | None = None,
     ) -> None:
         """Draw an anti-aliased disc of ``diameter`` pixels at each of ``centers`` (n, dim).
 
@@ -498,6 +564,7 @@ class LineRenderer:
                     color=layer_color,
                     width=layer_diameter,
                     min_coverage=min_coverage,
+                    composite_over=composite_over,
                 )
             pts = pts[~as_capsules]
         if len(pts) == 0:
@@ -512,6 +579,7 @@ class LineRenderer:
         program["disc_diameter"].value = float(diameter)
         program["line_color"].value = _rgba(color)
         program["min_coverage"].value = float(min_coverage)
+        program["composite_over"].value = _over(composite_over)
         filled = fill_color is not None and fill_diameter > 0
         program["fill_diameter"].value = float(fill_diameter) if filled else 0.0
         program["fill_color"].value = _rgba(fill_color)[:3] if filled else (0.0, 0.0, 0.0)
@@ -526,6 +594,13 @@ class LineRenderer:
                 obj.release()
         self._vao = self._solid_vao = self._disc_vao = self._buffer = None
         self._capacity = 0
+
+
+def _over(composite_over: Sequence[float] | None) -> tuple[float, float, float, float]:
+    """The ``composite_over`` uniform: (r, g, b, 1) paints over that colour, zeros do not."""
+    if composite_over is None:
+        return (0.0, 0.0, 0.0, 0.0)
+    return tuple(float(c) for c in composite_over)  # type: ignore[return-value]
 
 
 def _positions(points: np.ndarray, name: str) -> np.ndarray:

@@ -273,6 +273,7 @@ class CurvePipeline:
             # values between draws, so set the line stage's optional one each time.
             "min_coverage": 0.0,
             "aa_margin_px": self.aa_margin_px,
+            "composite_over": (0.0, 0.0, 0.0, 0.0),
             **(uniforms or {}),
         })
 

@@ -112,6 +112,9 @@ class Renderer:
         self._offset = (0.0, 0.0)
         self._synced: tuple | None = None
         self._background = (1.0, 1.0, 1.0)
+        # The colour every pixel still holds (just cleared) until something is drawn;
+        # None once anything is.
+        self._over: tuple[float, ...] | None = None
         if curve_path == "gpu":
             self.pipeline = CurvePipeline(ctx)
             self.batch = CurveBatch(ctx)
@@ -151,7 +154,13 @@ class Renderer:
         ctx.clear(*background[:3], 0.0, depth=1.0)
         mvp = view_projection(scene.camera, (width, height))
         layers = self._scene_layers(scene, (width, height), mvp, curves, changed)
-        self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
+        # The first stroke is drawn over nothing but the background (StrokeCompositor's
+        # one-pass strokes): a whole-view resolve pass less, 1.4 ms at 800×600.
+        self._over = self._background
+        try:
+            self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
+        finally:
+            self._over = None
         check_gl_error(ctx, "after drawing the scene")
 
     def _scene_layers(self, scene: Any, viewport: tuple[int, int], mvp: np.ndarray,
@@ -204,6 +213,7 @@ class Renderer:
                     continue
                 if isinstance(primitive, Text | Rect):
                     self._flush(strokes, matrix, viewport, layer.depth_test)
+                    self._over = None
                     if isinstance(primitive, Text):
                         self.texts.draw(primitive, viewport)
                     else:
@@ -211,6 +221,7 @@ class Renderer:
                     continue
                 if isinstance(primitive, Discs) and primitive.fill_color is not None:
                     self._flush(strokes, matrix, viewport, layer.depth_test)
+                    self._over = None
                     self._filled_discs(primitive, matrix, viewport)
                     continue
                 if strokes and _stroke_color(strokes[-1]) != _stroke_color(primitive):
@@ -238,24 +249,27 @@ class Renderer:
         common = {"mvp": mvp, "viewport_size": viewport}
         lines = self.lines
 
-        def draw(min_coverage: float) -> None:
+        def draw(min_coverage: float, composite_over: Any = None) -> None:
+            passed = {"min_coverage": min_coverage, "composite_over": composite_over, **common}
             for p in group:
                 if isinstance(p, Polylines):
                     if len(p.paths) == 1:
                         lines.polyline(p.paths[0], closed=p.closed[0], color=p.style.color,
-                                       width=p.style.width, dash=p.style.dash,
-                                       min_coverage=min_coverage, **common)
+                                       width=p.style.width, dash=p.style.dash, **passed)
                     else:
                         lines.polylines(p.paths, p.closed, color=p.style.color,
-                                        width=p.style.width, dash=p.style.dash,
-                                        min_coverage=min_coverage, **common)
+                                        width=p.style.width, dash=p.style.dash, **passed)
                 elif isinstance(p, Segments):
                     lines.segments(p.starts, p.ends, color=p.style.color, width=p.style.width,
-                                   dash=p.style.dash, min_coverage=min_coverage, **common)
+                                   dash=p.style.dash, **passed)
                 else:
-                    lines.discs(p.centers, color=p.color, diameter=p.diameter,
-                                min_coverage=min_coverage, **common)
-        self.compositor.stroke(_stroke_color(group[0]), draw, depth_test=depth_test)
+                    lines.discs(p.centers, color=p.color, diameter=p.diameter, **passed)
+        self._stroke(_stroke_color(group[0]), draw, depth_test=depth_test)
+
+    def _stroke(self, color: Any, draw: Any, *, depth_test: bool) -> None:
+        """One stroke through the compositor: in one pass if it is the first thing drawn."""
+        over, self._over = self._over, None
+        self.compositor.stroke(color, draw, depth_test=depth_test, over=over)
 
     def _filled_discs(self, discs: Discs, mvp: np.ndarray, viewport: tuple[int, int]) -> None:
         # Opaque rim-and-fill discs in one pass, painted in order (each on top of the ones
@@ -277,16 +291,17 @@ class Renderer:
     def _draw_curves(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
                      viewport: tuple[int, int], depth: bool,
                      changed: Iterable[int] | None) -> None:
-        stroke = self.compositor.stroke
+        stroke = self._stroke
         if primitives[0].halo_of is not None and depth:
             stroke = self._depth_only
         if self.curve_path == "cpu":
             # NB: tubes are the GPU path's; here they are their strokes.
             for p in primitives:
                 samples = p.curve.sample(self.per_segment)
-                stroke(p.style.color, lambda m, s=samples, st=p.style: self.lines.polyline(
-                    s, mvp=mvp, viewport_size=viewport, color=st.color, width=st.width,
-                    dash=st.dash, min_coverage=m), depth_test=depth)
+                stroke(p.style.color, lambda m, composite_over=None, s=samples, st=p.style:
+                       self.lines.polyline(s, mvp=mvp, viewport_size=viewport, color=st.color,
+                                           width=st.width, dash=st.dash, min_coverage=m,
+                                           composite_over=composite_over), depth_test=depth)
             return
         batch = self.batch
         # Halos share the curves' records (their own style is made on the GPU from them).
@@ -301,6 +316,7 @@ class Renderer:
         batch.vertex_array(self.tubes.program)  # NB: made with the others: steady GL objects
         tubes = [i for i, p in enumerate(primitives) if p.tube > 0]
         if tubes:
+            self._over = None
             self.tubes.draw(batch, [batch.slot(i) for i in tubes], mvp, viewport,
                             tube_scale=primitives[tubes[0]].tube / primitives[tubes[0]].style.width,
                             background=self._background, depth_fade=self._fade)
@@ -317,9 +333,13 @@ class Renderer:
             runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
                     for i, p in enumerate(primitives) if not p.tube > 0]
         for run in runs:
-            stroke(run.color, lambda m, run=run: self.pipeline.draw_run(
-                batch, run, mvp=mvp, viewport=viewport, tolerance_px=tolerance,
-                uniforms={"min_coverage": m, **uniforms}), depth_test=depth)
+            def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
+                passed = {"min_coverage": m, **uniforms}
+                if composite_over is not None:
+                    passed["composite_over"] = composite_over
+                self.pipeline.draw_run(batch, run, mvp=mvp, viewport=viewport,
+                                       tolerance_px=tolerance, uniforms=passed)
+            stroke(run.color, draw, depth_test=depth)
 
     def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True) -> None:
         """The halos' one pass: depth where they cover half a pixel or more, no colour.
