@@ -27,12 +27,11 @@
 layout(lines) in;
 layout(triangle_strip, max_vertices = 4) out;
 
+#include "stroke_quad.glsl"
+
 in float v_along[];
 
-uniform vec2 viewport_size;
-uniform vec2 depth_offset;
 uniform vec2 halo;
-uniform float aa_margin_px;
 
 #ifdef STYLE_FROM_RECORDS
 // Batched curves: each line piece's style comes from its curve's record, read by
@@ -50,15 +49,6 @@ flat out vec2 g_start;            // segment start, window px
 flat out vec2 g_end;              // segment end, window px
 flat out float g_along;           // distance along the polyline at g_start, px
 
-vec2 to_window(vec4 clip) {
-    return (clip.xy / clip.w * 0.5 + 0.5) * viewport_size;
-}
-
-void emit(vec2 pixel, float depth_ndc) {
-    gl_Position = vec4(pixel / viewport_size * 2.0 - 1.0, depth_ndc, 1.0);
-    EmitVertex();
-}
-
 void main() {
 #ifdef STYLE_FROM_RECORDS
     float line_width = te_style[0].x;
@@ -71,48 +61,16 @@ void main() {
     }
     g_width = line_width;
 #endif
-    vec4 p0 = gl_in[0].gl_Position;
-    vec4 p1 = gl_in[1].gl_Position;
-    float along0 = v_along[0];
-    // Near-plane clip (z >= -w): keeps perspective segments behind the eye from flipping.
-    float d0 = p0.z + p0.w;
-    float d1 = p1.z + p1.w;
-    if (d0 < 0.0 && d1 < 0.0) return;
-    if (d0 < 0.0) {
-        float t = d0 / (d0 - d1);
-        p0 = mix(p0, p1, t);
-        along0 = mix(v_along[0], v_along[1], t);
-    } else if (d1 < 0.0) {
-        p1 = mix(p0, p1, d0 / (d0 - d1));
+    StrokeQuad q;
+    if (!stroke_quad(gl_in[0].gl_Position, gl_in[1].gl_Position, v_along[0], v_along[1],
+                     line_width, q))
+        return;
+    g_start = q.start;
+    g_end = q.end;
+    g_along = q.along;
+    for (int i = 0; i < 4; ++i) {
+        gl_Position = stroke_quad_corner(q, i);
+        EmitVertex();
     }
-
-    vec2 s = to_window(p0);
-    vec2 e = to_window(p1);
-    vec2 seg = e - s;
-    float len = length(seg);
-    // NB: a zero-length segment is a disc; control points are drawn that way.
-    vec2 dir = len > 1e-6 ? seg / len : vec2(1.0, 0.0);
-    vec2 normal = vec2(-dir.y, dir.x);
-    // Half the width + the 0.5 px ramp: line.frag's coverage is 0 beyond that. NB: without
-    // multisampling a fragment is shaded only where its centre lies in the quad, so that
-    // reach is exact and the margin only absorbs the rasterizer's 1/256 px snapping; with
-    // it, a pixel whose centre is outside but some samples inside still takes the
-    // centre's coverage, so the quad keeps 0.5 px more (viewer.gl.lines.aa_margin_px).
-    float reach = 0.5 * line_width + 0.5 + aa_margin_px;
-    float z0 = p0.z / p0.w;
-    float z1 = p1.z / p1.w;
-    if (depth_offset.x > 0.0 || depth_offset.y > 0.0) {
-        float push = depth_offset.y + depth_offset.x * abs(z1 - z0) / max(len, 0.25);
-        z0 += push;
-        z1 += push;
-    }
-
-    g_start = s;
-    g_end = e;
-    g_along = along0;
-    emit(s - reach * dir + reach * normal, z0);
-    emit(s - reach * dir - reach * normal, z0);
-    emit(e + reach * dir + reach * normal, z1);
-    emit(e + reach * dir - reach * normal, z1);
     EndPrimitive();
 }
