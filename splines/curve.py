@@ -26,17 +26,20 @@ from . import _validate
 from .basis import POWER_TO_BEZIER, monomial
 from .solvers import rows_per_product, scratch, small_products
 
-#: Parameters per block in ``evaluate``. NB: the block's gathered coefficients and its
-#: temporaries (64 bytes a parameter) stay in L1/L2; measured best of 2¹¹..2¹⁶.
-_EVALUATION_BLOCK = 1 << 14
-#: Up to this many parameters ``evaluate`` gathers whole segments (all coordinates) in one
-#: call: fewer calls and cache lines (3.3× scipy at 4000 parameters, against 2× a
-#: coordinate at a time); above, a coordinate at a time keeps every operand contiguous,
-#: which is as fast or faster once blocks stream (measured, 10³..10⁶ parameters).
-_ROW_PARAMETERS = 1 << 13
-#: Up to this many, Horner's rule too takes every coordinate in each call: its (m, dim)
-#: operands loop over rows of 2 or 3, slow per element, but the calls are a third.
-_JOINT_PARAMETERS = 1 << 10
+#: Up to this many parameters ``evaluate`` works in one go, every operand contiguous and
+#: of one shape (numpy's cheapest loops): a call costs about 0.5 µs before its first
+#: element, so at 10³ parameters the count of calls is the cost (see ``_evaluate_few``).
+_FEW_PARAMETERS = 1 << 10
+#: Parameters per block above that. NB: the block's gathered coefficients (96 bytes a
+#: parameter in 3D) and temporaries stay in L2, and each block's dozen calls cost about
+#: 1 ns a parameter; measured best of 2¹¹..2¹⁴ (2¹⁴ spills L2 in 3D).
+_EVALUATION_BLOCK = 1 << 13
+#: Coefficient tables up to this size count as cache-resident, where few parameters are
+#: gathered one power at a time (``_evaluate_few``). From bigger tables each parameter
+#: needs a cache line per gathered row: few parameters gather whole segments instead, all
+#: coordinates in one run of memory (``_evaluate_few_scattered``; 10³ parameters on a
+#: 10⁵-key 3D curve: 29.6 against 31.8 µs).
+_CACHED_TABLE_BYTES = 1 << 20
 #: ``d^nu/du^nu`` of ``[u³ u² u 1]`` applied to power coefficients: the factor of each row
 #: that survives; the table of derivative ``nu`` keeps the first ``4 - nu`` rows.
 _DERIVATIVE_FACTORS = ((1.0, 1.0, 1.0, 1.0), (3.0, 2.0, 1.0), (6.0, 2.0), (6.0,))
@@ -61,6 +64,26 @@ def _horner(
         acc += gathered[..., row]
         acc *= u
     np.add(acc, gathered[..., used - 1], out=result)
+
+
+def _horner_in_place(coefficients: np.ndarray, u: np.ndarray, result: np.ndarray) -> None:
+    """:func:`_horner` over ``coefficients[i]`` (``(used, m, dim)``, overwritten: row 0 is
+    the accumulator), ``u`` ``(m, dim)``, ``result`` ``(m, dim)``.
+
+    The same operations in the same order, so the same numbers; NB: in place and all of
+    one shape, each call is numpy's plain contiguous loop (half the time of one that
+    writes a third array, a third of one that broadcasts).
+    """
+    used = len(coefficients)
+    if used == 1:
+        result[...] = coefficients[0]
+        return
+    acc = coefficients[0]
+    acc *= u
+    for row in range(1, used - 1):
+        acc += coefficients[row]
+        acc *= u
+    np.add(acc, coefficients[used - 1], out=result)
 
 
 @dataclass(frozen=True)
@@ -366,43 +389,48 @@ class Curve:
         table[segments, used - 1] = end
         return table
 
-    def _power_table(self, nu: int) -> np.ndarray:
-        """:meth:`_derivative_coefficients` per coordinate: ``(dim, segments + 1, width)``.
+    def _power_table(self, layout: str, nu: int) -> np.ndarray:
+        """:meth:`_derivative_coefficients` laid out for one way of gathering them.
 
-        For many parameters: row ``[j, k]`` is segment k's coefficients of coordinate j.
-        NB: widths 4, 2 and 1 (``nu = 1`` padded with a zero) are the row sizes numpy's
-        ``take`` copies fastest, and each coordinate's rows are contiguous.
+        - ``"powers"``, ``(4 - nu, segments + 1, dim)``: a table per power; gathered along
+          axis 1 it gives each power's ``(m, dim)`` coefficients contiguous, for
+          :func:`_horner_in_place` (few parameters, cache-resident tables).
+        - ``"coordinates"``, ``(dim, segments + 1, width)``: a table per coordinate, rows of
+          width 4, 2 or 1 (``nu = 1`` padded with a zero): the row sizes numpy's ``take``
+          copies fastest (many parameters, cache-resident tables).
+        - ``"segments"``, ``(segments + 1, dim · (4 - nu))``: row k holds every coordinate's
+          coefficients of segment k, one gather brings a parameter's segment in one or two
+          cache lines (few parameters scattered over a table too big for the cache).
+
+        Each is made on first use and kept: curves never change.
         """
-        tables = self._power_tables
-        if tables[nu] is None:
-            coefficients = self._derivative_coefficients(nu)
+        key = (layout, nu)
+        table = self._power_tables.get(key)
+        if table is None:
+            coefficients = self._derivative_coefficients(nu)  # (segments + 1, used, dim)
             used = coefficients.shape[1]
-            table = np.zeros((self.dim, self.segments + 1, 4 if used == 3 else used))
-            table[..., :used] = coefficients.transpose(2, 0, 1)
+            if layout == "powers":
+                table = np.ascontiguousarray(coefficients.transpose(1, 0, 2))
+            elif layout == "coordinates":
+                table = np.zeros((self.dim, self.segments + 1, 4 if used == 3 else used))
+                table[..., :used] = coefficients.transpose(2, 0, 1)
+            else:
+                table = np.ascontiguousarray(coefficients.transpose(0, 2, 1)).reshape(
+                    self.segments + 1, -1
+                )
             table.setflags(write=False)
-            tables[nu] = table
-        return tables[nu]
-
-    def _power_rows(self, nu: int) -> np.ndarray:
-        """:meth:`_derivative_coefficients` by segment: ``(segments + 1, dim · (4 - nu))``.
-
-        For few parameters: row k holds every coordinate's coefficients of segment k
-        (coordinate-major), so one gather brings a parameter's whole segment in one or two
-        cache lines instead of one per coordinate.
-        """
-        tables = self._power_tables
-        if tables[4 + nu] is None:
-            coefficients = self._derivative_coefficients(nu)
-            rows = np.ascontiguousarray(coefficients.transpose(0, 2, 1)).reshape(
-                self.segments + 1, -1
-            )
-            rows.setflags(write=False)
-            tables[4 + nu] = rows
-        return tables[4 + nu]
+            self._power_tables[key] = table
+        return table
 
     @cached_property
-    def _power_tables(self) -> list[np.ndarray | None]:
-        return [None] * 8  # _power_table for nu = 0..3, then _power_rows
+    def _power_tables(self) -> dict[tuple[str, int], np.ndarray]:
+        return {}
+
+    @cached_property
+    def _tables_cached(self) -> bool:
+        """Whether a coefficient table is small enough to stay in cache (see
+        ``_CACHED_TABLE_BYTES``)."""
+        return (self.segments + 1) * 4 * self.dim * 8 <= _CACHED_TABLE_BYTES
 
     # -- evaluation -------------------------------------------------------------------------
 
@@ -443,50 +471,74 @@ class Curve:
         out = _validate.output(out, (m, dim), "out")
         if m == 0:
             return out
-        used = 4 - nu
-        if m <= _JOINT_PARAMETERS:
-            # Few parameters: as few numpy calls as can be (the fixed cost is the cost).
-            rows = self._power_rows(nu)
-            segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
-            local = params - segment
-            gathered = np.take(rows, segment, axis=0, mode="clip").reshape(m, dim, used)
-            _horner(gathered, local[:, None], used, out)
-            return out
-        # Two layouts of the same coefficients (see _power_rows and _power_table): whole
-        # segments for up to 2¹³ parameters (one block), one coordinate at a time beyond.
-        by_rows = m <= _ROW_PARAMETERS
-        if by_rows:
-            table, block = self._power_rows(nu), m
-            width = table.shape[1]
+        if m > _FEW_PARAMETERS:
+            self._evaluate_blocks(params, nu, out)
+        elif self._tables_cached:
+            self._evaluate_few(params, nu, out)
         else:
-            table, block = self._power_table(nu), min(m, _EVALUATION_BLOCK)
-            width = table.shape[2]
-        # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold cost
-        # page faults on every call.
-        floor = scratch("evaluate.floor", (block,))
-        local = scratch("evaluate.local", (block,))
-        segment = scratch("evaluate.segment", (block,), np.intp)
-        gathered = scratch("evaluate.gathered", (block, width))
-        accumulator = scratch("evaluate.accumulator", (block,))
-        # NB: blocks keep the gathered coefficients in cache; the loop runs m / block
-        # times, each block fully vectorized.
+            self._evaluate_few_scattered(params, nu, out)
+        return out
+
+    def _evaluate_few(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+        """Up to 2¹⁰ parameters on a cache-resident curve, in eight numpy calls.
+
+        One gather brings every power's coefficients as a contiguous ``(m, dim)`` array,
+        ``u`` is repeated per coordinate, and Horner's rule runs in place on arrays of one
+        shape: no broadcasting, no strides, no third array (each of those costs as much
+        again per call at this size). 10³ parameters on a 10³-key curve: 13.5 µs in 2D and
+        18.6 µs in 3D, against 25 and 28 µs gathering whole segments.
+        """
+        m, dim = len(params), self.dim
+        table = self._power_table("powers", nu)
+        segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
+        local = (params - segment).repeat(dim).reshape(m, dim)
+        # NB: "wrap" checks no bounds (parameters are validated; row ``segments`` exists).
+        gathered = table.take(segment, axis=1, mode="wrap")  # (used, m, dim), fresh
+        _horner_in_place(gathered, local, out)
+
+    def _evaluate_few_scattered(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+        """Up to 2¹⁰ parameters on a curve too big for the cache: one gather of whole
+        segments (one or two cache lines a parameter, against one per power or
+        coordinate), then Horner's rule on ``(m, dim)`` strided operands."""
+        m, dim, used = len(params), self.dim, 4 - nu
+        rows = self._power_table("segments", nu)
+        segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
+        local = params - segment
+        gathered = rows.take(segment, axis=0, mode="wrap").reshape(m, dim, used)
+        _horner(gathered, local[:, None], used, out)
+
+    def _evaluate_blocks(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+        """Many parameters (or a big curve): block by block, every coordinate per call.
+
+        Each block gathers its coefficients from the per-coordinate tables in one call,
+        as ``(dim, block, width)``, and runs Horner's rule on ``(dim, block)`` operands
+        with ``u`` broadcast, writing straight into ``out`` seen as ``(dim, m)``: a dozen
+        calls a block whatever the dimension. NB: blocks keep the gathered coefficients
+        in cache; the loop runs ``m / block`` times, each block fully vectorized.
+        """
+        m, dim, used = len(params), self.dim, 4 - nu
+        table = self._power_table("coordinates", nu)
+        width = table.shape[2]
+        block = min(m, _EVALUATION_BLOCK)
         for start in range(0, m, block):
             stop = min(start + block, m)
             size = stop - start
-            tb, kf, u, k = params[start:stop], floor[:size], local[:size], segment[:size]
-            g, acc = gathered[:size], accumulator[:size]
-            np.floor(tb, out=kf)
-            np.subtract(tb, kf, out=u)
-            k[:] = kf  # exact: small non-negative integers
-            if by_rows:
-                np.take(table, k, axis=0, out=g, mode="clip")
-            for j in range(dim):
-                if by_rows:
-                    coordinate = g[:, j * used : (j + 1) * used]
-                else:
-                    coordinate = np.take(table[j], k, axis=0, out=g, mode="clip")
-                _horner(coordinate, u, used, out[start:stop, j], acc)
-        return out
+            if start == 0 or size < block:
+                # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold
+                # cost page faults on every call. Each has exactly the block's size, so
+                # ``take`` writes into it directly (it copies into a strided ``out``).
+                floor = scratch("evaluate.floor", (size,))
+                local = scratch("evaluate.local", (size,))
+                segment = scratch("evaluate.segment", (size,), np.intp)
+                gathered = scratch("evaluate.gathered", (dim, size, width))
+                accumulator = scratch("evaluate.accumulator", (dim, size))
+            chunk = params[start:stop]
+            np.floor(chunk, out=floor)
+            np.subtract(chunk, floor, out=local)
+            segment[:] = floor  # exact: small non-negative integers
+            # NB: "wrap" checks no bounds (parameters are validated; row ``segments`` exists).
+            table.take(segment, axis=1, mode="wrap", out=gathered)
+            _horner(gathered, local, used, out[start:stop].T, accumulator)
 
     def _evaluate_scalar(self, t: float, nu: int, out: np.ndarray | None) -> np.ndarray:
         if out is not None:

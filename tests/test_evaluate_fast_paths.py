@@ -15,6 +15,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 import splines as sp
+from splines import curve as curve_module
 from splines import solvers
 
 RTOL = 1e-12
@@ -335,6 +336,35 @@ def test_blocked_and_few_parameter_paths_agree(name, dim):
         pieces = np.vstack([curve.evaluate(t[i : i + 3000], nu) for i in range(0, 9_000, 3000)])
         assert close(whole, pieces)
         assert close(whole[::301], textbook(curve, t[::301], nu))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("name", NAMES)
+def test_few_parameters_on_a_curve_too_big_for_the_cache(monkeypatch, name, dim):
+    """Up to 2¹⁰ parameters gather whole segments when the tables would not stay in cache
+    (curves over 10⁴ keys); here every curve counts as big."""
+    monkeypatch.setattr(curve_module, "_CACHED_TABLE_BYTES", 0)
+    curve = curves(dim)[name]
+    assert not curve._tables_cached
+    for nu in range(4):
+        for order, t in parameters(curve.segments, nu).items():
+            assert close(curve.evaluate(t, nu), textbook(curve, t, nu)), (order, nu)
+    wide = np.zeros((7, dim + 2))
+    t = np.linspace(0, curve.segments, 7)
+    curve.evaluate(t, out=wide[:, 1:-1])
+    assert close(wide[:, 1:-1], textbook(curve, t, 0)) and not wide[:, [0, -1]].any()
+
+
+def test_few_parameter_path_keeps_the_callers_array_and_reuses_nothing():
+    """The in-place Horner of few parameters works on its own gathered copy: the curve's
+    tables and the caller's parameters stay as they were, call after call."""
+    curve = curves(3)["natural"]
+    t = np.linspace(0, curve.segments, 50)
+    t.setflags(write=False)
+    first = curve.evaluate(t, 1)
+    for _ in range(3):
+        np.testing.assert_array_equal(curve.evaluate(t, 1), first)
+    assert close(first, textbook(curve, t, 1))
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 40])
