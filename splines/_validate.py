@@ -7,6 +7,7 @@ traceback from inside numpy.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -105,11 +106,22 @@ def point_array(value: ArrayLike, *, name: str = "points", minimum: int = 2) -> 
         )
     if len(array) < minimum:
         raise ValueError(f"{name}: this kind needs at least {minimum} points, got {len(array)}")
-    # NB: min and max see a NaN or an infinity without a boolean temporary per value
-    # (and on the source: on a strided copy they take seven times as long).
-    if not (np.isfinite(array.min()) and np.isfinite(array.max())):
+    if not _all_finite(array):
         _first_non_finite(array, name)
     return array
+
+
+def _all_finite(array: np.ndarray) -> bool:
+    """Whether every value is finite, from the minimum and the maximum.
+
+    NB: min and max see a NaN or an infinity without a boolean temporary per value (and
+    on the source: on a strided copy they take seven times as long). The ufuncs' own
+    ``reduce`` and ``math.isfinite`` skip the Python wrappers of ``ndarray.min`` and
+    ``np.isfinite`` on a scalar: 1.5 µs of a 100-key curve's build.
+    """
+    return math.isfinite(np.minimum.reduce(array, axis=None)) and math.isfinite(
+        np.maximum.reduce(array, axis=None)
+    )
 
 
 #: One float64 row of 1 to 3 coordinates as a single opaque item.
@@ -163,7 +175,7 @@ def vectors_into(value: ArrayLike, target: np.ndarray, name: str) -> np.ndarray:
         raise ValueError(f"{name}: expected numbers in a regular array ({error})") from None
     if array.shape != target.shape:
         raise ValueError(f"{name}: expected shape {target.shape}, got {array.shape}")
-    if not (np.isfinite(array.min()) and np.isfinite(array.max())):
+    if not _all_finite(array):
         _first_non_finite(array, name)
     copy_rows(target, array)
     return target
@@ -320,7 +332,10 @@ def parameter_array(t: ArrayLike, segments: int) -> np.ndarray:
         raise ValueError(f"t: expected numbers in a regular array ({error})") from None
     if array.ndim != 1:
         array = array.reshape(-1)
-    if array.size and not (array.min() >= 0.0 and array.max() <= segments):
+    # NB: the ufuncs' reduce, not ndarray.min/max: no Python wrapper (fixed cost counts).
+    if array.size and not (
+        np.minimum.reduce(array) >= 0.0 and np.maximum.reduce(array) <= segments
+    ):
         array = _parameter_error(array, segments)
     return array
 

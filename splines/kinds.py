@@ -88,12 +88,18 @@ def _end_tangents(
     """
     if start_tangent is not None:
         return start_tangent, end_tangent
-    if len(points) == 2:
+    n = len(points)
+    if n == 2:
         chord = points[1] - points[0]
         return chord, chord.copy()
-    start = (3.0 * (points[1] - points[0]) - second_in) / 2.0
-    end = (3.0 * (points[-1] - points[-2]) - second_last_out) / 2.0
-    return start, end
+    # NB: both ends at once, rows (1, n-1) minus rows (0, n-2) through slices with a step:
+    # on a 100-key curve the calls on (dim,) vectors are the cost.
+    ends = np.subtract(points[1 :: n - 2], points[: n - 1 : n - 2])
+    ends *= 3.0
+    ends[0] -= second_in
+    ends[1] -= second_last_out
+    ends *= 0.5
+    return ends[0], ends[1]
 
 
 def _set_open_end_tangents(
@@ -558,31 +564,33 @@ class CatmullRomSpline(Curve):
         start_tangent: ArrayLike | None = None,
         end_tangent: ArrayLike | None = None,
     ) -> None:
-        # NB: open curves' keys get their phantom ends in the same array (no second copy).
-        keys = _validate.points_with_margin(
-            points, minimum=3 if closed else 2, margin=0 if closed else 1
-        )
-        points = keys if closed else keys[1:-1]
+        minimum = 3 if closed else 2
         self.alpha = _validate.scalar(alpha, "alpha")
-        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
         self.ends = ends
-        super().__init__(points, closed)
         self._hermite_form: _HermiteForm | None = None
+        self._cardinal: _CardinalForm | None = None
         if self.alpha == 0.0:
-            self._cardinal: _CardinalForm | None = _CardinalForm(
-                points, closed, 0.5, start, end, keys
-            )
-        else:
-            self._cardinal = None
-            records, _, incoming, outgoing = _hermite_records(
-                points, closed, shared=False, validate=False
-            )
-            _nonuniform_catmull_rom_tangents(points, closed, self.alpha, incoming, outgoing)
-            explicit = np.zeros(len(points), dtype=bool)
-            if not closed:
-                _set_open_end_tangents(points, incoming, outgoing, start, end)
-                explicit[[0, -1]] = True
-            self._hermite_form = _HermiteForm(points, closed, records, explicit)
+            # NB: open curves' keys get their phantom ends in the same array (no second copy).
+            keys = _validate.points_with_margin(points, minimum=minimum, margin=0 if closed else 1)
+            points = keys if closed else keys[1:-1]
+            start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+            super().__init__(points, closed)
+            self._cardinal = _CardinalForm(points, closed, 0.5, start, end, keys)
+            return
+        # NB: the points are validated straight into the key records (one copy, no keys
+        # array with phantom ends: the Hermite form has none).
+        source = _validate.point_array(points, minimum=minimum)
+        records, points, incoming, outgoing = _hermite_records(
+            source, closed, shared=False, validate=False
+        )
+        start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
+        super().__init__(points, closed)
+        _nonuniform_catmull_rom_tangents(points, closed, self.alpha, incoming, outgoing)
+        explicit = np.zeros(len(points), dtype=bool)
+        if not closed:
+            _set_open_end_tangents(points, incoming, outgoing, start, end)
+            explicit[0] = explicit[-1] = True
+        self._hermite_form = _HermiteForm(points, closed, records, explicit)
 
     @property
     def _hermite(self) -> _HermiteForm:
@@ -650,32 +658,43 @@ def _nonuniform_catmull_rom_tangents(
     and segment k, mapped to one unit of ``t``, starts with ``Δ_k v_k`` and ends with
     ``Δ_k v_k+1``. Open curves' end tangents are set by the end conditions afterwards.
     """
-    n = len(points)
-    chords = np.empty_like(points)  # chord k: p_k → p_k+1 (the last one wraps)
-    np.subtract(points[1:], points[:-1], out=chords[:-1])
-    chords[-1] = points[0] - points[-1]
+    n, dim = points.shape
+    # Chord k-1 and chord k of key k are rows k and k+1 of one array: row 0 and row n are
+    # both the wrap chord p_0 − p_n-1 (closed curves; never used by open ones). NB: one
+    # array read through two offset views, instead of rolled copies: on a 100-key curve
+    # the numpy calls are the cost (half of a 52 µs build + sample before).
+    chords = np.empty((n + 1, dim))
+    np.subtract(points[1:], points[:-1], out=chords[1:n])
+    np.subtract(points[0], points[-1], out=chords[0])
+    chords[n] = chords[0]
     squared = np.einsum("ij,ij->i", chords, chords)
-    used = n if closed else n - 1
-    if not squared[:used].all():
-        k = int(np.flatnonzero(squared[:used] == 0.0)[0])
+    if not closed:
+        squared[0] = squared[n] = 1.0  # the wrap chord: any length, it is not used
+    if np.count_nonzero(squared) <= n:  # NB: a third of the time of .all()
+        k = int(np.flatnonzero(squared[1:] == 0.0)[0])  # rows 1..n: chords 0..n-1
         raise ValueError(
             f"points[{k}] and points[{(k + 1) % n}] coincide: centripetal and chordal "
             "Catmull-Rom (alpha != 0) need distinct consecutive points"
         )
-    intervals = squared ** (alpha / 2.0)  # |chord|^α without the square root
-    if not closed:
-        intervals[-1] = 1.0  # the wrap chord of an open curve is never used
-    # With chord and interval k-1 at key k (wrapping round at key 0):
-    # v_k = before_k · chord_k-1 + after_k · chord_k, one weight per key.
-    previous_interval = np.concatenate([intervals[-1:], intervals[:-1]])
-    both = 1.0 / (previous_interval + intervals)
-    before = (1.0 / previous_interval - both)[:, None]
-    after = (1.0 / intervals - both)[:, None]
-    velocity = after * chords
-    velocity[1:] += before[1:] * chords[:-1]
-    velocity[0] += before[0] * chords[-1]
-    np.multiply(intervals[:, None], velocity, out=outgoing)
-    np.multiply(previous_interval[:, None], velocity, out=incoming)
+    # |chord|^α from the squared length. NB: square roots for the usual α (a power costs
+    # 20 times a square root per element).
+    if alpha == 0.5:
+        intervals = np.sqrt(np.sqrt(squared, out=squared), out=squared)
+    elif alpha == 1.0:
+        intervals = np.sqrt(squared, out=squared)
+    else:
+        intervals = np.power(squared, alpha / 2.0, out=squared)
+    previous, own = intervals[:-1], intervals[1:]  # Δ_k-1 and Δ_k at key k
+    inverse = 1.0 / intervals
+    both = np.add(previous, own)
+    np.divide(1.0, both, out=both)
+    # v_k = before_k · chord_k-1 + after_k · chord_k
+    before = np.subtract(inverse[:-1], both)
+    after = np.subtract(inverse[1:], both, out=both)
+    velocity = np.multiply(chords[:-1], before[:, None])
+    velocity += np.multiply(chords[1:], after[:, None], out=chords[1:])
+    np.multiply(velocity, own[:, None], out=outgoing)
+    np.multiply(velocity, previous[:, None], out=incoming)
 
 
 class _CardinalForm:

@@ -417,3 +417,33 @@ def test_four_point_geometry_is_the_patch_windows(kind, closed):
     if kind == "b-spline" and not closed:
         plain = sp.BSpline(random_points(2, n, 2), ends="open")
         np.testing.assert_array_equal(plain.geometry(), plain.key_points[plain.patch_indices()])
+
+
+def _barry_goldman(p: np.ndarray, alpha: float, u: float) -> np.ndarray:
+    """The non-uniform Catmull-Rom point between p[1] and p[2] by the Barry-Goldman pyramid
+    (Yuksel et al.), at local parameter u of that segment: an independent reference."""
+    knots = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1) ** alpha)])
+    t = knots[1] + u * (knots[2] - knots[1])
+
+    def lerp(a, b, i, j):
+        return ((knots[j] - t) * a + (t - knots[i]) * b) / (knots[j] - knots[i])
+
+    a = [lerp(p[i], p[i + 1], i, i + 1) for i in range(3)]
+    b = [lerp(a[i], a[i + 1], i, i + 2) for i in range(2)]
+    return lerp(b[0], b[1], 1, 2)
+
+
+@pytest.mark.parametrize("alpha", [0.5, 1.0, 0.3])
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_nonuniform_catmull_rom_matches_barry_goldman(alpha, closed, dim):
+    """Centripetal, chordal and any other α (square roots for 0.5 and 1, a power else)."""
+    n = 9
+    points = random_points(dim + 20, n, dim)
+    curve = sp.CatmullRomSpline(points, alpha=alpha, closed=closed)
+    segments = range(n) if closed else range(1, n - 2)  # open ends follow the end condition
+    for k in segments:
+        window = points[np.arange(k - 1, k + 3) % n]
+        for u in (0.0, 0.3, 0.5, 0.9):
+            expected = _barry_goldman(window, alpha, u)
+            np.testing.assert_allclose(curve.evaluate(k + u), expected, rtol=1e-12, atol=1e-12)
