@@ -30,15 +30,19 @@ from .solvers import rows_per_product, scratch, small_products
 #: of one shape (numpy's cheapest loops): a call costs about 0.5 µs before its first
 #: element, so at 10³ parameters the count of calls is the cost (see ``_evaluate_few``).
 _FEW_PARAMETERS = 1 << 10
-#: Parameters per block above that. NB: the block's gathered coefficients (96 bytes a
-#: parameter in 3D) and temporaries stay in L2, and each block's dozen calls cost about
-#: 1 ns a parameter; measured best of 2¹¹..2¹⁴ (2¹⁴ spills L2 in 3D).
-_EVALUATION_BLOCK = 1 << 13
+#: Parameters per block above 2¹³. NB: the block's gathered coefficients and its
+#: temporaries (64 bytes a parameter) stay in L1/L2; measured best of 2¹¹..2¹⁶.
+_EVALUATION_BLOCK = 1 << 14
+#: Up to this many parameters ``_evaluate_blocks`` gathers whole segments (all
+#: coordinates) in one call: fewer calls and cache lines; above, a coordinate at a time
+#: keeps every operand contiguous, which is as fast or faster once blocks stream
+#: (measured, 10³..10⁶ parameters).
+_ROW_PARAMETERS = 1 << 13
 #: Coefficient tables up to this size count as cache-resident, where few parameters are
-#: gathered one power at a time (``_evaluate_few``). From bigger tables each parameter
-#: needs a cache line per gathered row: few parameters gather whole segments instead, all
-#: coordinates in one run of memory (``_evaluate_few_scattered``; 10³ parameters on a
-#: 10⁵-key 3D curve: 29.6 against 31.8 µs).
+#: gathered one power at a time (``_evaluate_few``). From bigger tables each gathered row
+#: costs a cache miss: few parameters gather whole segments instead, all coordinates in
+#: one run of memory (``_evaluate_few_scattered``; parameters scattered over a 10⁵-key 3D
+#: curve: 12.5 ns a parameter for the gather, against 29.5 one power at a time).
 _CACHED_TABLE_BYTES = 1 << 20
 #: ``d^nu/du^nu`` of ``[u³ u² u 1]`` applied to power coefficients: the factor of each row
 #: that survives; the table of derivative ``nu`` keeps the first ``4 - nu`` rows.
@@ -397,10 +401,10 @@ class Curve:
           :func:`_horner_in_place` (few parameters, cache-resident tables).
         - ``"coordinates"``, ``(dim, segments + 1, width)``: a table per coordinate, rows of
           width 4, 2 or 1 (``nu = 1`` padded with a zero): the row sizes numpy's ``take``
-          copies fastest (many parameters, cache-resident tables).
+          copies fastest (more than 2¹³ parameters).
         - ``"segments"``, ``(segments + 1, dim · (4 - nu))``: row k holds every coordinate's
           coefficients of segment k, one gather brings a parameter's segment in one or two
-          cache lines (few parameters scattered over a table too big for the cache).
+          cache lines (up to 2¹³ parameters, except few on a cache-resident table).
 
         Each is made on first use and kept: curves never change.
         """
@@ -508,37 +512,47 @@ class Curve:
         _horner(gathered, local[:, None], used, out)
 
     def _evaluate_blocks(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
-        """Many parameters (or a big curve): block by block, every coordinate per call.
+        """More than 2¹⁰ parameters: Horner's rule a coordinate at a time, block by block.
 
-        Each block gathers its coefficients from the per-coordinate tables in one call,
-        as ``(dim, block, width)``, and runs Horner's rule on ``(dim, block)`` operands
-        with ``u`` broadcast, writing straight into ``out`` seen as ``(dim, m)``: a dozen
-        calls a block whatever the dimension. NB: blocks keep the gathered coefficients
-        in cache; the loop runs ``m / block`` times, each block fully vectorized.
+        Two layouts of the same coefficients (see :meth:`_power_table`): whole segments
+        for up to 2¹³ parameters (one block, one gather), one coordinate at a time beyond
+        (each operand contiguous). NB: measured against gathering every coordinate in one
+        call and running Horner's rule on ``(dim, block)`` operands (fewer calls, but
+        strided and broadcast ones): 3-30 % slower here, so not taken.
         """
         m, dim, used = len(params), self.dim, 4 - nu
-        table = self._power_table("coordinates", nu)
-        width = table.shape[2]
-        block = min(m, _EVALUATION_BLOCK)
+        by_rows = m <= _ROW_PARAMETERS
+        if by_rows:
+            table, block = self._power_table("segments", nu), m
+            width = table.shape[1]
+        else:
+            table, block = self._power_table("coordinates", nu), min(m, _EVALUATION_BLOCK)
+            width = table.shape[2]
+        # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold cost
+        # page faults on every call.
+        floor = scratch("evaluate.floor", (block,))
+        local = scratch("evaluate.local", (block,))
+        segment = scratch("evaluate.segment", (block,), np.intp)
+        gathered = scratch("evaluate.gathered", (block, width))
+        accumulator = scratch("evaluate.accumulator", (block,))
+        # NB: blocks keep the gathered coefficients in cache; the loop runs m / block
+        # times, each block fully vectorized.
         for start in range(0, m, block):
             stop = min(start + block, m)
             size = stop - start
-            if start == 0 or size < block:
-                # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold
-                # cost page faults on every call. Each has exactly the block's size, so
-                # ``take`` writes into it directly (it copies into a strided ``out``).
-                floor = scratch("evaluate.floor", (size,))
-                local = scratch("evaluate.local", (size,))
-                segment = scratch("evaluate.segment", (size,), np.intp)
-                gathered = scratch("evaluate.gathered", (dim, size, width))
-                accumulator = scratch("evaluate.accumulator", (dim, size))
-            chunk = params[start:stop]
-            np.floor(chunk, out=floor)
-            np.subtract(chunk, floor, out=local)
-            segment[:] = floor  # exact: small non-negative integers
-            # NB: "wrap" checks no bounds (parameters are validated; row ``segments`` exists).
-            table.take(segment, axis=1, mode="wrap", out=gathered)
-            _horner(gathered, local, used, out[start:stop].T, accumulator)
+            tb, kf, u, k = params[start:stop], floor[:size], local[:size], segment[:size]
+            g, acc = gathered[:size], accumulator[:size]
+            np.floor(tb, out=kf)
+            np.subtract(tb, kf, out=u)
+            k[:] = kf  # exact: small non-negative integers
+            if by_rows:
+                np.take(table, k, axis=0, out=g, mode="clip")
+            for j in range(dim):
+                if by_rows:
+                    coordinate = g[:, j * used : (j + 1) * used]
+                else:
+                    coordinate = np.take(table[j], k, axis=0, out=g, mode="clip")
+                _horner(coordinate, u, used, out[start:stop, j], acc)
 
     def _evaluate_scalar(self, t: float, nu: int, out: np.ndarray | None) -> np.ndarray:
         if out is not None:
