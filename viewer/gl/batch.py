@@ -253,6 +253,11 @@ class CurveBatch:
     bytes_uploaded : int
         Key and index bytes written since creation (records are counted in
         :attr:`record_bytes_uploaded`).
+    version : int
+        Changes whenever anything the GPU reads from the batch does (keys, indices,
+        records): what was computed from it (captured pieces) is stale then.
+    pieces : viewer.gl.pieces.PieceBuffer or None
+        The pieces the pipeline captured from it (made on first draw).
     """
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -272,6 +277,8 @@ class CurveBatch:
         self.runs: list[StrokeRun] = []
         self.bytes_uploaded = 0
         self.record_bytes_uploaded = 0
+        self.version = 0
+        self.pieces: Any = None
 
     # ------------------------------------------------------------------ contents
 
@@ -325,6 +332,8 @@ class CurveBatch:
             written += self._relayout(curves, first_moved)
         self._set_styles(curves, styles, candidates if first_moved is None else None)
         self.bytes_uploaded += written
+        if written:
+            self.version += 1
         return written
 
     def _update_in_place(self, index: int, curve: Any) -> int:
@@ -469,6 +478,7 @@ class CurveBatch:
         self.records.write(data.tobytes())
         self.record_bytes_uploaded += data.nbytes
         self._records_dirty = False
+        self.version += 1
 
     # ------------------------------------------------------------------ drawing
 
@@ -486,6 +496,9 @@ class CurveBatch:
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()
+        if self.pieces is not None:
+            self.pieces.release()
+            self.pieces = None
         for name in ("keys", "indices", "records"):
             obj = getattr(self, name)
             if obj is not None:

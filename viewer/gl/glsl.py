@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import posixpath
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from importlib.abc import Traversable
@@ -301,6 +301,7 @@ def build_program(
     tess_evaluation: str | None = None,
     defines: Mapping[str, object] | None = None,
     loader: ShaderLoader | None = None,
+    varyings: Sequence[str] = (),
 ) -> moderngl.Program:
     """Compile and link a program from shader file names.
 
@@ -313,6 +314,9 @@ def build_program(
         ``#define`` lines added to every stage.
     loader : ShaderLoader, optional
         Defaults to the ``shaders`` package.
+    varyings : sequence of str
+        Outputs of the last vertex-processing stage to capture with transform feedback,
+        interleaved in this order.
 
     Returns
     -------
@@ -352,6 +356,7 @@ def build_program(
             tess_evaluation_shader=(
                 sources["tess_evaluation"].text if "tess_evaluation" in sources else None
             ),
+            varyings=tuple(varyings),
         )
     except moderngl.Error as exc:
         log = str(exc)

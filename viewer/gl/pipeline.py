@@ -52,6 +52,7 @@ from viewer.gl.batch import (
 from viewer.gl.context import max_tess_gen_level
 from viewer.gl.defines import spline_defines
 from viewer.gl.glsl import build_program
+from viewer.gl.pieces import CAPTURED, PieceBuffer
 
 __all__ = [
     "KIND_IDS",
@@ -63,11 +64,6 @@ __all__ = [
     "CurvePipeline",
 ]
 
-# The stages after curve.tese: line.geom/line.frag draw (viewer/gl/lines.py's line stage,
-# with each piece's style from its curve's record), readback.geom/readback.frag write
-# positions into a float32 target.
-_LAST_STAGES = {"draw": ("line.geom", "line.frag"), "draw_solid": ("line.geom", "line.frag"),
-                "readback": ("readback.geom", "readback.frag")}
 _READBACK_WIDTH = 4096
 # NB: llvmpipe restarts gl_PrimitiveID every 256 patches within one draw call (measured with
 # Mesa 22.3), so read-back, which uses it as the segment index, draws 256 patches at a time.
@@ -76,6 +72,10 @@ _READBACK_BATCH_PATCHES = 256  # texels per row of the read-back target (a linea
 # are culled.
 _CULL_MARGIN_PX = 2.0
 _RECORDS_UNIT = 0  # texture unit of the curve records
+# The uniforms of the tessellation and geometry stages: captured quads are valid for one
+# set of their values.
+_QUAD_SETTINGS = ("viewport_size", "tolerance_px", "fixed_level", "cull_margin_px",
+                  "aa_margin_px", "depth_offset", "halo")
 
 
 class GpuCurve(CurveBatch):
@@ -200,21 +200,36 @@ class CurvePipeline:
         return self._max_level
 
     def _program(self, name: str) -> moderngl.Program:
+        """The programs, compiled on first use.
+
+        - ``draw`` / ``draw_solid``: the curve stages -> line.geom -> line.frag, dashed or
+          not; ``capture``: the same stages up to line.geom, its quads captured
+          (viewer.gl.pieces.CAPTURED) with no raster;
+        - ``quads`` / ``quads_solid``: quad.vert -> line.frag, redrawing captured quads;
+        - ``readback``: the curve stages -> readback.geom -> readback.frag.
+        """
         program = self._programs.get(name)
         if program is None:
-            geometry, fragment = _LAST_STAGES[name]
             defines = spline_defines()
-            if name.startswith("draw"):
+            if name != "readback":
                 defines["STYLE_FROM_RECORDS"] = "1"
-            if name == "draw_solid":
+            if name.endswith("_solid"):
                 # Undashed runs: line.frag without its dash search (viewer.gl.lines).
                 defines["SOLID_STROKE"] = "1"
-            program = build_program(
-                self.ctx, vertex="curve.vert", tess_control="curve.tesc",
-                tess_evaluation="curve.tese", geometry=geometry, fragment=fragment,
-                defines=defines,
-            )
-            _set_uniforms(program, {"curve_records": _RECORDS_UNIT})
+            if name.startswith("quads"):
+                program = build_program(self.ctx, vertex="quad.vert", fragment="line.frag",
+                                        defines=defines)
+            else:
+                geometry, fragment = {
+                    "readback": ("readback.geom", "readback.frag"),
+                    "capture": ("line.geom", None),
+                }.get(name, ("line.geom", "line.frag"))
+                program = build_program(
+                    self.ctx, vertex="curve.vert", tess_control="curve.tesc",
+                    tess_evaluation="curve.tese", geometry=geometry, fragment=fragment,
+                    defines=defines, varyings=CAPTURED if name == "capture" else (),
+                )
+                _set_uniforms(program, {"curve_records": _RECORDS_UNIT})
             self._programs[name] = program
         return program
 
@@ -259,23 +274,16 @@ class CurvePipeline:
             raise ValueError(f"fixed_level: expected 1..{self.max_level**2}, got {fixed_level!r}")
         return level
 
-    def _draw_uniforms(self, program: moderngl.Program, viewport: Sequence[int],
-                       tolerance_px: float, fixed_level: int | None,
-                       uniforms: Mapping[str, Any] | None) -> None:
-        if not tolerance_px > 0:
-            raise ValueError(f"tolerance_px: expected > 0, got {tolerance_px!r}")
-        _set_uniforms(program, {
-            "viewport_size": tuple(float(v) for v in viewport),
-            "tolerance_px": float(tolerance_px),
-            "fixed_level": self._check_level(fixed_level),
-            "cull_margin_px": _CULL_MARGIN_PX,
-            # Fully covered strokes unless the caller asks otherwise: uniforms keep their
-            # values between draws, so set the line stage's optional one each time.
-            "min_coverage": 0.0,
-            "aa_margin_px": self.aa_margin_px,
-            "composite_over": (0.0, 0.0, 0.0, 0.0),
-            **(uniforms or {}),
-        })
+    def prepare(self, batch: CurveBatch) -> None:
+        """Make every GL object drawing ``batch`` will need (its vertex arrays for each
+        program, its piece buffer), so that their number stays the same from frame to
+        frame whichever path a run takes."""
+        for name in ("draw", "draw_solid", "capture"):
+            batch.vertex_array(self._program(name))
+        if batch.pieces is None:
+            batch.pieces = PieceBuffer(self.ctx)
+        for name in ("quads", "quads_solid"):
+            batch.pieces.vertex_array(self._program(name))
 
     def draw_run(
         self,
@@ -298,12 +306,47 @@ class CurvePipeline:
         >>> for run in batch.runs:
         ...     pipeline.draw_run(batch, run, mvp=mvp, viewport=(800, 600))   # doctest: +SKIP
         """
-        # NB: a run is one dash pattern (batch.runs splits where it changes), so an
-        # undashed one takes the program without dashes. (The halos' run spans curves of
-        # any dashes with run.dash None: halos are drawn undashed anyway.)
-        program = self._program("draw" if run.dash is not None else "draw_solid")
         batch.set_view(mvp)
-        self._draw_uniforms(program, viewport, tolerance_px, fixed_level, uniforms)
+        solid = "_solid" if run.dash is None else ""
+        # NB: a run is one dash pattern (batch.runs splits where it changes), so an
+        # undashed one takes the programs without dashes. (The halos' run spans curves of
+        # any dashes with run.dash None: halos are drawn undashed anyway.)
+        values = {
+            "viewport_size": tuple(float(v) for v in viewport),
+            "tolerance_px": float(tolerance_px),
+            "fixed_level": self._check_level(fixed_level),
+            "cull_margin_px": _CULL_MARGIN_PX,
+            "aa_margin_px": float(self.aa_margin_px),
+            "depth_offset": (0.0, 0.0),
+            "halo": (0.0, 0.0),
+            # Fully covered strokes unless the caller asks otherwise: uniforms keep their
+            # values between draws, so set the line stage's optional ones each time.
+            "min_coverage": 0.0,
+            "composite_over": (0.0, 0.0, 0.0, 0.0),
+            "depth_fade": (0.0, 0.0, 0.0),
+            **(uniforms or {}),
+        }
+        if not values["tolerance_px"] > 0:
+            raise ValueError(f"tolerance_px: expected > 0, got {tolerance_px!r}")
+        # What the quads depend on besides the batch (its version covers keys, records
+        # and the view folded into them); the fragment uniforms are applied when drawn.
+        settings = tuple((name, tuple(np.ravel(values[name])))
+                         for name in _QUAD_SETTINGS)
+        patches = (run.first_patch, run.patches)
+        self.prepare(batch)
+        if batch.pieces.wanted(batch.version, settings, patches):
+            capture = self._program("capture")
+            _set_uniforms(capture, values)
+            batch.records.use(_RECORDS_UNIT)
+            self.ctx.patch_vertices = 4
+            first, count = batch.pieces.capture(capture, batch.vertex_array(capture), patches,
+                                                batch.version, settings, self.batch_patches)
+            program = self._program("quads" + solid)
+            _set_uniforms(program, values)
+            batch.pieces.draw(program, first, count)
+            return
+        program = self._program("draw" + solid)
+        _set_uniforms(program, values)
         self._render_patches(program, batch, run.first_patch, run.patches)
 
     def draw(

@@ -313,7 +313,9 @@ class Renderer:
             batch.sync([p.curve for p in primitives], styles,
                        changed=_positions(primitives, changed))
             self._synced = synced
-        batch.vertex_array(self.tubes.program)  # NB: made with the others: steady GL objects
+        # NB: made with the others: steady GL objects.
+        batch.vertex_array(self.tubes.program)
+        self.pipeline.prepare(batch)
         tubes = [i for i, p in enumerate(primitives) if p.tube > 0]
         if tubes:
             self._over = None
