@@ -140,14 +140,49 @@ def test_the_capture_follows_every_change(gl_ctx, renderer, change):
                                   f"fresh renderer's picture in {int(differ.sum())} pixels")
 
 
-def test_beyond_the_capture_budget_runs_are_drawn_directly(renderer, monkeypatch):
+def test_beyond_the_capture_budget_runs_are_drawn_directly(gl_ctx, renderer, monkeypatch):
+    scene = page(60)
+    unlimited = Renderer(gl_ctx)
+    try:
+        pictures(unlimited, scene)
+        everything = unlimited.batch.pieces.used
+    finally:
+        unlimited.release()
     monkeypatch.setattr(pieces_module, "MAX_PIECES", 10)
-    scene = mixed()
     first, *later = pictures(renderer, scene, times=4)
-    assert renderer.batch.pieces.used <= 10 + max(
-        count for _, count in renderer.batch.pieces._runs.values())
+    assert 0 < renderer.batch.pieces.used < everything
     for picture in later:
         assert np.array_equal(picture, first)
+
+
+def test_a_dragged_key_re_tessellates_its_own_chunk_only(gl_ctx, renderer):
+    """A 2000-key curve: the chunk of the moving key is drawn directly every frame, the
+    rest stays captured; every frame is the picture a fresh renderer makes."""
+    x = np.linspace(5, 235, 2000)
+    scene = Scene(size=SIZE, camera=Camera(mode="2d", bounds=(0.0, 0.0, 240.0, 180.0)),
+                  overlays=Overlays(control_points=False, control_graph=False),
+                  curves=[CurveSpec("catmull-rom", np.c_[x, 90 + 60 * np.sin(x / 9.0)],
+                                    width=2.0)])
+    pictures(renderer, scene, times=2)       # captured
+    pieces = renderer.batch.pieces
+    captured = pieces.captures
+    chunks = -(-1999 // pieces_module.CHUNK_PATCHES)
+    assert captured == chunks
+    spec = scene.curves[0]
+    for step in range(4):
+        points = np.array(spec.points, dtype=np.float64)
+        points[1000] += (0.0, 3.0 * (step + 1))
+        spec.points = points
+        got = np.asarray(renderer.render_image(scene))
+        fresh = Renderer(gl_ctx)
+        try:
+            expected = np.asarray(fresh.render_image(scene))
+        finally:
+            fresh.release()
+        assert np.array_equal(got, expected), f"drag frame {step} differs"
+    assert pieces.captures == captured, "the dragged chunk was captured while it moved"
+    pictures(renderer, scene, times=2)       # the drag ended: its chunk is captured too
+    assert pieces.captures == captured + 1
 
 
 def test_the_buffer_grows_for_long_runs_and_keeps_earlier_captures(renderer):

@@ -253,11 +253,12 @@ class CurveBatch:
     bytes_uploaded : int
         Key and index bytes written since creation (records are counted in
         :attr:`record_bytes_uploaded`).
-    version : int
-        Changes whenever anything the GPU reads from the batch does (keys, indices,
-        records): what was computed from it (captured pieces) is stale then.
+    patch_stamps : (patches,) int64
+        For each patch, a stamp that grows whenever anything the GPU reads to draw it
+        changes (its keys, its index entries, its curve's record with the view folded in):
+        what was computed from a patch (its captured quads) is stale once its stamp moved.
     pieces : viewer.gl.pieces.PieceBuffer or None
-        The pieces the pipeline captured from it (made on first draw).
+        The quads the pipeline captured from it (made on first draw).
     """
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -277,7 +278,8 @@ class CurveBatch:
         self.runs: list[StrokeRun] = []
         self.bytes_uploaded = 0
         self.record_bytes_uploaded = 0
-        self.version = 0
+        self.patch_stamps = np.zeros(0, dtype=np.int64)
+        self._stamp = 0
         self.pieces: Any = None
 
     # ------------------------------------------------------------------ contents
@@ -332,9 +334,16 @@ class CurveBatch:
             written += self._relayout(curves, first_moved)
         self._set_styles(curves, styles, candidates if first_moved is None else None)
         self.bytes_uploaded += written
-        if written:
-            self.version += 1
         return written
+
+    def _touch(self, patches: slice | np.ndarray) -> None:
+        """Mark ``patches`` (a slice or indices of them) as changed."""
+        self._stamp += 1
+        self.patch_stamps[patches] = self._stamp
+
+    def _curve_patches(self, index: int) -> slice:
+        slot = self._slots[index]
+        return slice(slot.patch_start, slot.patch_start + slot.segments)
 
     def _update_in_place(self, index: int, curve: Any) -> int:
         """Rewrite the changed key records of a curve whose layout is unchanged."""
@@ -348,11 +357,19 @@ class CurveBatch:
         packed = pack_keys(curve, index, slot.origin)
         old = self._keys[slot.key_start: slot.key_start + slot.key_count]
         written = 0
+        changed = np.zeros(slot.key_count + 1, dtype=np.int32)
         for start, stop in _changed_runs(old, packed):
             self._keys[slot.key_start + start: slot.key_start + stop] = packed[start:stop]
             self.keys.write(packed[start:stop].tobytes(),
                             offset=(slot.key_start + start) * KEY_BYTES)
             written += (stop - start) * KEY_BYTES
+            changed[start] += 1
+            changed[stop] -= 1
+        if written:
+            # The patches that read a changed key (a moved key of a local kind: four).
+            keys = self._indices[self._curve_patches(index)] - slot.key_start
+            touched = (np.cumsum(changed)[:-1] > 0)[keys].any(axis=1)
+            self._touch(slot.patch_start + np.flatnonzero(touched))
         return written
 
     def _relayout(self, curves: Sequence[Any], first: int) -> int:
@@ -381,6 +398,11 @@ class CurveBatch:
         self._keys = np.concatenate(key_parts) if key_parts else self._keys[:0]
         self._indices = np.ascontiguousarray(np.concatenate(index_parts), dtype=np.int32)
         self.patches = patch_start
+        stamps = np.zeros(patch_start, dtype=np.int64)
+        kept = min(first_patch, len(self.patch_stamps))
+        stamps[:kept] = self.patch_stamps[:kept]
+        self.patch_stamps = stamps
+        self._touch(slice(first_patch, None))
         written = 0
         # Buffers only grow in place when the new contents fit; otherwise they are made anew.
         if self.keys is None or self.keys.size < max(self._keys.nbytes, 1) \
@@ -433,6 +455,7 @@ class CurveBatch:
                 record[5] = shape
                 record[6] = (*dash, 0.0, 0.0)
                 self._records_dirty = True
+                self._touch(self._curve_patches(index))
         if candidates is None or self._styles != list(styles):
             self._styles = list(styles)
             self.runs = self._stroke_runs()
@@ -460,6 +483,7 @@ class CurveBatch:
                 self._records[:, 0:4, :] = np.transpose(folded, (0, 2, 1))
             self._mvp = m.copy()
             self._records_dirty = True
+            self._touch(slice(None))
         self._upload_records()
 
     def _upload_records(self) -> None:
@@ -478,7 +502,6 @@ class CurveBatch:
         self.records.write(data.tobytes())
         self.record_bytes_uploaded += data.nbytes
         self._records_dirty = False
-        self.version += 1
 
     # ------------------------------------------------------------------ drawing
 
@@ -511,4 +534,5 @@ class CurveBatch:
         self._styles = []
         self.runs = []
         self.patches = 0
+        self.patch_stamps = self.patch_stamps[:0]
         self._mvp = None

@@ -10,9 +10,10 @@ straight from that buffer through ``shaders/quad.vert``, a pass-through, into th
 the raster: they were 57 of the 66 ms of a 10⁴-key curve's frame before the raster
 (benchmarks/bench_peers.py).
 
-A run is captured on the second frame that draws it unchanged (:meth:`PieceBuffer.wanted`):
-a run that changes every frame — a key being dragged — is drawn directly, and pays nothing
-for a capture it would never reuse.
+Runs are captured in chunks of :data:`CHUNK_PATCHES` patches, each on the second frame
+that draws it unchanged (:meth:`PieceBuffer.draw_run`): a chunk that changes every frame —
+the one holding a dragged key — is drawn directly and pays nothing for a capture it would
+never reuse, while the rest of its curve (and every other curve) comes from the capture.
 
 moderngl's ``VertexArray.transform()`` refuses ``PATCHES``, and GL refuses
 ``glUseProgram`` (which moderngl's render calls) while transform feedback is active; so
@@ -23,8 +24,8 @@ context whether EGL or GLX made it).
 Example
 -------
 >>> pieces = PieceBuffer(ctx)                                          # doctest: +SKIP
->>> first, count = pieces.capture(program, vao, (0, 12), version, settings)   # doctest: +SKIP
->>> pieces.draw(quad_program, first, count)                            # doctest: +SKIP
+>>> pieces.draw_run((0, 12), batch.patch_stamps, settings, capture=(program, vao),
+...                 quads=quad_program, direct=draw_directly)          # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-__all__ = ["CAPTURED", "PIECE_BYTES", "PieceBuffer", "gl_library"]
+__all__ = ["CAPTURED", "CHUNK_PATCHES", "PIECE_BYTES", "PieceBuffer", "gl_library"]
 
 #: line.geom's outputs captured per vertex, interleaved in this order, with their float
 #: counts: the NDC position and line.frag's flat inputs.
@@ -48,6 +49,8 @@ PIECE_BYTES = 6 * VERTEX_FLOATS * 4
 #: Captures stop at this many pieces per batch (385 MB); beyond it runs are drawn directly.
 MAX_PIECES = 1 << 20
 _DRAW_PIECES = 128
+#: Patches captured (and invalidated) together: a moved key re-tessellates this many.
+CHUNK_PATCHES = 256
 
 _GL_TRANSFORM_FEEDBACK_BUFFER = 0x8C8E
 _GL_TRIANGLES = 0x0004
@@ -90,8 +93,25 @@ def gl_library() -> Any:
     return _gl
 
 
+class _RunTable:
+    """Per chunk of a run's patches: the stamp its capture was made at (-1: none), where
+    its pieces are, and the stamp it had when last drawn."""
+
+    def __init__(self, chunks: int) -> None:
+        self.captured = np.full(chunks, -1, dtype=np.int64)
+        self.first = np.zeros(chunks, dtype=np.int64)
+        self.count = np.zeros(chunks, dtype=np.int64)
+        self.seen = np.full(chunks, -1, dtype=np.int64)
+
+
 class PieceBuffer:
-    """The captured stroke quads of one batch's runs, for one key (view, settings, ...).
+    """The captured stroke quads of one batch, chunk by chunk of each stroke run.
+
+    A run's patches are taken :data:`CHUNK_PATCHES` at a time. A chunk whose patches'
+    stamps (``CurveBatch.patch_stamps``) and settings are those of the frame before is
+    captured (then redrawn from the capture while they stay so); a chunk that changed
+    since is drawn through the tessellation stages. So a dragged key re-tessellates its
+    own chunk only.
 
     Parameters
     ----------
@@ -107,37 +127,19 @@ class PieceBuffer:
         self.ctx = ctx
         self.capacity = 0          # pieces the buffer holds
         self.buffer: moderngl.Buffer | None = None
-        self.used = 0              # pieces written for the current version
+        self.used = 0              # pieces written (live or superseded)
         self.captures = 0
-        self._version: Hashable = None
-        self._runs: dict[Hashable, tuple[int, int]] = {}
-        self._seen: set[Hashable] = set()
+        self._tables: dict[Hashable, _RunTable] = {}
         self._query = ctx.query(primitives=True)
         self._vaos: dict[int, moderngl.VertexArray] = {}
         # NB: made now, so the number of GL objects stays the same whether a frame
         # captures or not (a grown buffer replaces this one).
         self._reserve(1024)
 
-    def _for_version(self, version: Hashable) -> None:
-        if version != self._version:
-            self._version, self._runs, self._seen, self.used = version, {}, set(), 0
-
-    def wanted(self, version: Hashable, settings: Hashable, patches: tuple[int, int]) -> bool:
-        """Whether to draw ``patches`` from a capture: captured already, or drawn before
-        with the same batch ``version`` and ``settings`` (so likely to be drawn again).
-
-        ``version`` is the batch's contents (keys, records with the view folded in);
-        ``settings`` everything else the quads depend on (viewport, tolerance, line-stage
-        uniforms). A new version drops every capture.
-        """
-        self._for_version(version)
-        key = (settings, patches)
-        if key in self._runs:
-            return True
-        if key in self._seen:
-            return self.used < MAX_PIECES
-        self._seen.add(key)
-        return False
+    @property
+    def live(self) -> int:
+        """Pieces of captures still in use."""
+        return int(sum(t.count[t.captured >= 0].sum() for t in self._tables.values()))
 
     def _reserve(self, pieces: int) -> None:
         """Room for ``pieces``, keeping what is captured (copied into the bigger buffer)."""
@@ -151,48 +153,86 @@ class PieceBuffer:
             self.buffer.release()
         self.buffer, self.capacity = grown, capacity
 
-    def capture(
+    def draw_run(
         self,
-        program: moderngl.Program,
-        vao: moderngl.VertexArray,
         patches: tuple[int, int],
-        version: Hashable,
+        stamps: np.ndarray,
         settings: Hashable,
-        chunk: int = 1 << 16,
-    ) -> tuple[int, int]:
-        """``(first piece, count)`` of the patches ``(first, count)``, captured now unless
-        they already are for ``version`` and ``settings`` (as :meth:`wanted`).
+        *,
+        capture: tuple[moderngl.Program, moderngl.VertexArray],
+        quads: moderngl.Program,
+        direct: Callable[[int, int], None],
+    ) -> None:
+        """Draw the patches ``(first, count)`` of a run: chunks captured and unchanged from
+        their quads, chunks unchanged since the frame before captured now, the others by
+        ``direct(first, count)`` (the tessellation stages).
 
-        ``program`` is the curve stages with line.geom and :data:`CAPTURED` as varyings,
-        its uniforms and textures set; ``vao`` its indexed patch vertex array (4 indices a
-        patch; ``patch_vertices`` set).
+        ``stamps`` are the batch's patch stamps; ``settings`` everything else the quads
+        depend on (viewport, tolerance, line-stage uniforms). ``capture`` is the capturing
+        program (uniforms and textures set, ``patch_vertices`` 4) with its indexed patch
+        vertex array; ``quads`` the program that redraws them (its uniforms set).
+
+        NB: the chunks' pieces are drawn in another order than the tessellation's; the
+        stroke passes blend with MAX, MIN or a depth test, where order does not matter.
         """
-        self._for_version(version)
-        key = (settings, patches)
-        found = self._runs.get(key)
-        if found is not None:
-            return found
+        first, count = patches
+        if count <= 0:
+            return
+        starts = np.arange(first, first + count, CHUNK_PATCHES)
+        sizes = np.minimum(CHUNK_PATCHES, first + count - starts)
+        chunk_stamps = np.maximum.reduceat(stamps[first:first + count], starts - first)
+        key = (settings, first, count)
+        table = self._tables.get(key)
+        if table is None:
+            table = self._tables[key] = _RunTable(len(starts))
+        valid = table.captured == chunk_stamps
+        stable = ~valid & (table.seen == chunk_stamps)
+        table.seen[:] = chunk_stamps
+        if stable.any() and self.used - self.live > self.used // 2 + 4096:
+            self._compact()
+        for chunk in np.flatnonzero(stable):
+            if self.used >= MAX_PIECES:
+                break
+            table.first[chunk], table.count[chunk] = self._capture(
+                *capture, int(starts[chunk]), int(sizes[chunk]))
+            table.captured[chunk] = chunk_stamps[chunk]
+            valid[chunk] = True
+        self._draw_pieces(quads, table.first[valid], table.count[valid])
+        # The rest through the tessellation stages, consecutive chunks in one draw.
+        rest = np.flatnonzero(~valid)
+        if rest.size:
+            breaks = np.flatnonzero(np.diff(rest) > 1) + 1
+            for group in np.split(rest, breaks):
+                start = int(starts[group[0]])
+                direct(start, int(starts[group[-1]] + sizes[group[-1]]) - start)
+
+    def _compact(self) -> None:
+        """Drop every capture (a third of the buffer or more was superseded pieces):
+        chunks are captured again as they are drawn unchanged."""
+        self._tables.clear()
+        self.used = 0
+
+    def _capture(self, program: moderngl.Program, vao: moderngl.VertexArray, start: int,
+                 count: int) -> tuple[int, int]:
+        """Capture patches ``start .. start + count`` after the pieces already captured;
+        return ``(first piece, pieces)``."""
 
         def draw() -> None:
             gl = gl_library()
             gl.glBindVertexArray(vao.glo)
-            start, total = patches
-            for offset in range(0, total, chunk):
-                count = min(chunk, total - offset)
-                gl.glDrawElements(_GL_PATCHES, 4 * count, _GL_UNSIGNED_INT,
-                                  ctypes.c_void_p(16 * (start + offset)))
+            gl.glDrawElements(_GL_PATCHES, 4 * count, _GL_UNSIGNED_INT,
+                              ctypes.c_void_p(16 * start))
             gl.glBindVertexArray(0)
 
         first = self.used
-        self._reserve(first + 1024)   # room for a start; a bigger run grows it below
-        count = self._capture_into(program, draw, first)
-        if count > self.capacity - first:
+        self._reserve(first + 1024)   # room for a start; a bigger chunk grows it below
+        pieces = self._capture_into(program, draw, first)
+        if pieces > self.capacity - first:
             # Transform feedback stopped at the end of the buffer: grow and capture again.
-            self._reserve(first + count + count // 4)
-            count = self._capture_into(program, draw, first)
-        self.used = first + count
-        self._runs[key] = (first, count)
-        return first, count
+            self._reserve(first + pieces + pieces // 4)
+            pieces = self._capture_into(program, draw, first)
+        self.used = first + pieces
+        return first, pieces
 
     def _capture_into(self, program: moderngl.Program, draw: Callable[[], None],
                       first: int) -> int:
@@ -218,10 +258,13 @@ class PieceBuffer:
         self.captures += 1
         return int(self._query.primitives) // 2   # two triangles a piece
 
-    def draw(self, program: moderngl.Program, first: int, count: int) -> None:
-        """Draw the captured pieces ``first .. first + count`` with ``program``
-        (quad.vert -> line.frag)."""
-        if count <= 0:
+    def _draw_pieces(self, program: moderngl.Program, firsts: np.ndarray,
+                     counts: np.ndarray) -> None:
+        """Draw the captured pieces ``firsts[i] .. firsts[i] + counts[i]`` with ``program``
+        (quad.vert -> line.frag), in one call."""
+        keep = counts > 0
+        firsts, counts = firsts[keep], counts[keep]
+        if not len(firsts):
             return
         vao = self.vertex_array(program)
         # NB: rebound every draw: the buffer may have grown since.
@@ -235,15 +278,17 @@ class PieceBuffer:
         # on every vertex of that draw each time its vertex queue fills: one draw of the
         # 10⁶ vertices of 1000 curves spanning the view took 1.5× the time of drawing them
         # through the tessellation stages again (benchmarks/bench_peers.py, "spanning").
-        step = _DRAW_PIECES
-        starts = np.arange(first, first + count, step, dtype=np.int32)
-        counts = np.minimum(step, first + count - starts).astype(np.int32)
-        starts *= 6
-        counts *= 6
+        parts = -(-counts // _DRAW_PIECES)
+        owner = np.repeat(np.arange(len(firsts)), parts)
+        within = np.arange(len(owner)) - np.repeat(np.cumsum(parts) - parts, parts)
+        starts = firsts[owner] + within * _DRAW_PIECES
+        sizes = np.minimum(_DRAW_PIECES, firsts[owner] + counts[owner] - starts)
+        starts = (6 * starts).astype(np.int32)
+        sizes = (6 * sizes).astype(np.int32)
         gl = gl_library()
         gl.glUseProgram(program.glo)
         gl.glBindVertexArray(vao.glo)
-        gl.glMultiDrawArrays(_GL_TRIANGLES, starts.ctypes.data, counts.ctypes.data, len(starts))
+        gl.glMultiDrawArrays(_GL_TRIANGLES, starts.ctypes.data, sizes.ctypes.data, len(starts))
         gl.glBindVertexArray(0)
 
     def vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
@@ -269,4 +314,4 @@ class PieceBuffer:
             self.buffer.release()
             self.buffer = None
         self.capacity = self.used = 0
-        self._version, self._runs, self._seen = None, {}, set()
+        self._tables.clear()

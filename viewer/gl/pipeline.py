@@ -328,26 +328,21 @@ class CurvePipeline:
         }
         if not values["tolerance_px"] > 0:
             raise ValueError(f"tolerance_px: expected > 0, got {tolerance_px!r}")
-        # What the quads depend on besides the batch (its version covers keys, records
+        # What the quads depend on besides the batch (its patch stamps cover keys, records
         # and the view folded into them); the fragment uniforms are applied when drawn.
         settings = tuple((name, tuple(np.ravel(values[name])))
                          for name in _QUAD_SETTINGS)
-        patches = (run.first_patch, run.patches)
         self.prepare(batch)
-        if batch.pieces.wanted(batch.version, settings, patches):
-            capture = self._program("capture")
-            _set_uniforms(capture, values)
-            batch.records.use(_RECORDS_UNIT)
-            self.ctx.patch_vertices = 4
-            first, count = batch.pieces.capture(capture, batch.vertex_array(capture), patches,
-                                                batch.version, settings, self.batch_patches)
-            program = self._program("quads" + solid)
+        capture, quads = self._program("capture"), self._program("quads" + solid)
+        direct = self._program("draw" + solid)
+        for program in (capture, quads, direct):
             _set_uniforms(program, values)
-            batch.pieces.draw(program, first, count)
-            return
-        program = self._program("draw" + solid)
-        _set_uniforms(program, values)
-        self._render_patches(program, batch, run.first_patch, run.patches)
+        batch.records.use(_RECORDS_UNIT)
+        self.ctx.patch_vertices = 4
+        batch.pieces.draw_run(
+            (run.first_patch, run.patches), batch.patch_stamps, settings,
+            capture=(capture, batch.vertex_array(capture)), quads=quads,
+            direct=lambda first, count: self._render_patches(direct, batch, first, count))
 
     def draw(
         self,
