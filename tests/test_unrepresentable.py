@@ -88,3 +88,47 @@ def test_the_check_names_a_user_key_not_a_phantom():
     view = View(np.eye(4), (100, 100), False)
     with pytest.raises(PictureError, match=r"^curves\[0\]\.points\[2\]"):
         check_representable([CatmullRomSpline([[0, 0], [1, 1], [1e39, 0]])], view)
+
+
+def test_curves_already_checked_under_a_view_are_not_checked_again(monkeypatch):
+    """A window's frame checks only the curves its edits made; a culprit among them is
+    still named by its place in the scene."""
+    import viewer.layers as layers
+    from splines import CatmullRomSpline
+    from viewer.layers import CheckedCurves
+
+    checked_now: list[int] = []
+    real = layers._check_representable
+    monkeypatch.setattr(layers, "_check_representable", lambda curves, view, numbers: (
+        checked_now.extend(numbers), real(curves, view, numbers))[1])
+    view = View(np.eye(4), (100, 100), False)
+    good = [CatmullRomSpline([[0, 0], [1, 1], [2, float(i)]]) for i in range(3)]
+    checked = CheckedCurves()
+    check_representable(good, view, checked=checked)
+    assert checked_now == [0, 1, 2]
+    checked_now.clear()
+    check_representable(good, view, checked=checked)
+    assert checked_now == []
+    bad = CatmullRomSpline([[0, 0], [1, 1], [1e39, 0]])
+    with pytest.raises(PictureError, match=r"^curves\[3\]\.points\[2\]"):
+        check_representable([*good, bad], view, checked=checked)
+    assert checked_now == [3]
+    checked_now.clear()
+    moved = View(np.diag([2.0, 2.0, 1.0, 1.0]), (100, 100), False)
+    check_representable(good, moved, checked=checked)    # a new view: all again
+    assert checked_now == [0, 1, 2]
+
+
+@pytest.mark.parametrize("offset", [5e34, 2e35, 9e35])
+def test_the_quick_bound_and_the_full_check_agree_near_the_limit(offset):
+    """Keys above a tenth of the float32 limit take the full check (5e34 the quick bound):
+    a compact curve there is accepted, one spread over the limit is refused."""
+    from splines import BSpline
+
+    view = View(np.diag([1e-36, 1e-36, 1.0, 1.0]), (100, 100), False)
+    compact = BSpline(np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0]]) + offset)
+    check_representable([compact], view)
+    spread = BSpline(np.array([[-1.2e36, 0.0], [0.0, 1.0], [1.0, 0.0], [1.2e36, 1.0]])
+                     + offset)
+    with pytest.raises(PictureError, match=r"^curves\[0\]\.points\[3\]: 1.2e\+36 units"):
+        check_representable([spread], view)

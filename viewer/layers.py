@@ -64,6 +64,7 @@ __all__ = [
     "build_layers",
     "PictureError",
     "check_representable",
+    "CheckedCurves",
     "tangent_handles",
     "hull_polygon",
     "thin_out",
@@ -303,14 +304,16 @@ class PictureError(ValueError):
 FLOAT32_SAFE = 1e36
 
 
-def check_representable(curves: Sequence[Any], view: View) -> None:
+def check_representable(curves: Sequence[Any], view: View, *,
+                        checked: CheckedCurves | None = None) -> None:
     """Refuse, with the scene path of the first culprit, curves no picture can be made of.
 
     Three ways a picture cannot be computed: the spline's own arithmetic (the natural
     solve, end tangents, phantom keys) overflows float64; the view transform overflows
     float64; or a key, relative to its curve's centre, or its clip coordinates, exceed
     what float32 holds. Anything else is drawn, however far from the origin (keys go to
-    the GPU relative to a float64 origin).
+    the GPU relative to a float64 origin). With ``checked``, curves it holds for this view
+    are not checked again, and the accepted ones are added to it.
 
     Raises
     ------
@@ -328,6 +331,56 @@ def check_representable(curves: Sequence[Any], view: View) -> None:
     """
     if not curves:
         return
+    numbers = range(len(curves))
+    if checked is not None:
+        # Only the curves not already found representable under this view.
+        numbers = checked.unchecked(curves, view)
+        if not numbers:
+            return
+        _check_representable([curves[i] for i in numbers], view, numbers)
+        checked.add([curves[i] for i in numbers])
+        return
+    _check_representable(curves, view, numbers)
+
+
+class CheckedCurves:
+    """Curve objects :func:`check_representable` accepted under one view, so that a window
+    redrawing the same curves (all but the one being dragged) checks only the new ones.
+
+    Holds the curves themselves: an id stays theirs while they are held.
+
+    Examples
+    --------
+    >>> checked = CheckedCurves()
+    >>> view = View(np.eye(4), (100, 100), False)
+    >>> curve = splines.CatmullRomSpline([[0, 0], [1, 1], [2, 0]])
+    >>> check_representable([curve], view, checked=checked)
+    >>> checked.unchecked([curve], view)
+    []
+    """
+
+    def __init__(self) -> None:
+        self._view: bytes | None = None
+        self._curves: dict[int, Any] = {}
+
+    def unchecked(self, curves: Sequence[Any], view: View) -> list[int]:
+        """Indices of ``curves`` not yet accepted under ``view``."""
+        key = np.asarray(view.mvp, dtype=np.float64).tobytes()
+        if key != self._view:
+            self._view, self._curves = key, {}
+        held = self._curves
+        return [i for i, curve in enumerate(curves) if held.get(id(curve)) is not curve]
+
+    def add(self, curves: Sequence[Any]) -> None:
+        """Remember ``curves`` as accepted (forgetting curves no longer drawn when the
+        number held grows past twice what a frame draws)."""
+        if len(self._curves) > 2 * max(len(curves), 1024):
+            self._curves = {}
+        self._curves.update((id(curve), curve) for curve in curves)
+
+
+def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[int]) -> None:
+    """check_representable of ``curves``, ``numbers[i]`` being curve i's index in the scene."""
     # NB: one pass over the keys of all curves together (a scene may hold thousands of
     # small curves, checked every frame); the culprit's place is worked out only on error.
     keys = [np.asarray(curve.key_points, dtype=np.float64) for curve in curves]
@@ -344,7 +397,8 @@ def check_representable(curves: Sequence[Any], view: View) -> None:
         index = int(owner[row])
         curve = curves[index]
         offset, count = int(getattr(curve, "key_offset", 0)), len(curve.points)
-        return f"curves[{index}].points[{int(np.clip(row - starts[index] - offset, 0, count - 1))}]"
+        key = int(np.clip(row - starts[index] - offset, 0, count - 1))
+        return f"curves[{numbers[index]}].points[{key}]"
 
     bad = np.flatnonzero(~np.isfinite(xyz).all(axis=1))
     if bad.size:
@@ -374,11 +428,22 @@ def check_representable(curves: Sequence[Any], view: View) -> None:
         if bad.size:
             row = int(bad[np.argmax(np.where(np.isfinite(size[bad]), size[bad], np.inf))])
             index, key = (int(v) for v in where[row])
+            index = numbers[index]
             problem = ("the curve's tangents overflow float64 here: its coordinates are too "
                        "large for the spline's arithmetic" if not np.isfinite(size[row]) else
                        f"a tangent of {size[row]:.3g} exceeds the GPU's float32 range "
                        f"({FLOAT32_SAFE:.0e}): the keys are too far apart")
             raise PictureError(f"curves[{index}].points[{key}]", problem)
+    # NB: the common case in two passes: keys no larger than a tenth of the float32 limit
+    # are that close to any centre of theirs, and a view matrix that keeps the largest of
+    # them representable keeps them all (its rows' absolute sums bound the clip values).
+    magnitude = float(np.abs(xyz).max()) if len(xyz) else 0.0
+    mvp = np.asarray(view.mvp, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        clip_bound = float((np.abs(mvp[:, :3]).sum(axis=1) * magnitude
+                            + np.abs(mvp[:, 3])).max())
+    if magnitude <= 0.1 * FLOAT32_SAFE and clip_bound <= FLOAT32_SAFE:
+        return
     # Rows holding keys the user wrote (phantom keys derive from them), and the origin the
     # GPU path uses: the centre of each curve's own points' bounding box.
     local = np.arange(len(xyz)) - starts[owner]
@@ -483,6 +548,10 @@ def tangents_layer(scene: Any, curves: Sequence[Any], view: View, style: Overlay
     return Layer("tangents", [Segments(starts, ends, stroke), tips], depth_test=view.three_d)
 
 
+_CELL_RANGE = 1 << 21      # thin_out's cells, packed in 22 bits each
+_CELL_GROUPS = 1 << 19     # and its groups in the 19 bits above them
+
+
 def thin_out(pixels: np.ndarray, cell_px: float | np.ndarray,
              groups: np.ndarray | None = None) -> np.ndarray:
     """Indices of the markers to keep so that dense ones do not pile up into a band.
@@ -512,14 +581,25 @@ def thin_out(pixels: np.ndarray, cell_px: float | np.ndarray,
                                  / cell[finite, None]).astype(np.int64)
     group = np.zeros(count, dtype=np.int64) if groups is None else np.asarray(groups)
     rows = np.flatnonzero(finite)
-    # NB: one sort by (group, cell x, cell y, index): the first row of each run of equal
-    # cells is the marker that stays (np.unique(axis=0) costs far more per call).
-    order = rows[np.lexsort((rows, cells[rows, 1], cells[rows, 0], group[rows]))]
-    key = np.stack([group[order], cells[order, 0], cells[order, 1]], axis=1)
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = (key[1:] != key[:-1]).any(axis=1)
-    keep = np.concatenate([order[first], np.flatnonzero(~finite)])
-    return np.sort(keep)
+    if rows.size and 0 <= group.min() and group.max() < _CELL_GROUPS:
+        # NB: (group, cell x, cell y) packed into one int64: the first row of each
+        # distinct key is the marker that stays, found by one sort of integers (a
+        # lexsort of the three, or np.unique(axis=0), costs several times more, and runs
+        # three times a frame over every key shown). Cells are clipped 2^21 from the
+        # origin, millions of pixels outside any picture.
+        packed = np.clip(cells[rows], -_CELL_RANGE, _CELL_RANGE - 1) + _CELL_RANGE
+        key = (group[rows] << 44) | (packed[:, 0] << 22) | packed[:, 1]
+        _, first = np.unique(key, return_index=True)
+        kept = rows[first]
+    else:
+        # One sort by (group, cell x, cell y, index): the first row of each run of
+        # equal cells stays.
+        order = rows[np.lexsort((rows, cells[rows, 1], cells[rows, 0], group[rows]))]
+        key = np.stack([group[order], cells[order, 0], cells[order, 1]], axis=1)
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = (key[1:] != key[:-1]).any(axis=1)
+        kept = order[first]
+    return np.sort(np.concatenate([kept, np.flatnonzero(~finite)]))
 
 
 def key_markers(keys: Sequence[np.ndarray], view: View, style: OverlayStyle) -> np.ndarray:
@@ -1016,6 +1096,7 @@ def build_layers(
     *,
     curves: Sequence[Any] | None = None,
     style: OverlayStyle | None = None,
+    checked: CheckedCurves | None = None,
 ) -> list[Layer]:
     """The layers of ``scene`` seen in a picture of ``viewport`` = (width, height) pixels.
 
@@ -1026,6 +1107,9 @@ def build_layers(
     curves : sequence of splines.Curve, optional
         ``spec.to_curve()`` of each curve, when the caller has them already.
     style : OverlayStyle, optional
+    checked : CheckedCurves, optional
+        Curves already found representable under this view (a window's), not checked
+        again.
 
     Returns
     -------
@@ -1052,7 +1136,7 @@ def build_layers(
             curves = [spec.to_curve() for spec in scene.curves]
     view = View(view_projection(scene.camera, (width, height)), (width, height),
                 scene.camera.mode == "3d")
-    check_representable(curves, view)
+    check_representable(curves, view, checked=checked)
     style = style or OverlayStyle()
     layers = []
     for function in SCENE_LAYERS:

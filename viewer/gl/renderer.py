@@ -39,6 +39,7 @@ from viewer.gl.pipeline import CurvePipeline
 from viewer.gl.text import TextRenderer
 from viewer.gl.tubes import TubeRenderer
 from viewer.layers import (
+    CheckedCurves,
     CurvePrimitive,
     Discs,
     Layer,
@@ -103,6 +104,9 @@ class Renderer:
         self.pipeline: Any = None
         self.batch: CurveBatch | None = None
         self._layers_key: tuple | None = None
+        # The curve objects found drawable under the last view: a window's frame checks
+        # only the curves its edits made.
+        self._checked = CheckedCurves()
         self._layers: list[Layer] = []
         # NB: made now, not on first use, so that a window's GL objects stay the same in
         # number whatever its scene shows; halos and tubes draw from self.batch.
@@ -181,7 +185,8 @@ class Renderer:
                tuple((spec.color, spec.width, spec.name) for spec in scene.curves))
         if changed == set() and key == self._layers_key:
             return self._layers
-        layers = build_layers(scene, viewport, curves=curves, style=self.style)
+        layers = build_layers(scene, viewport, curves=curves, style=self.style,
+                              checked=self._checked)
         self._layers_key, self._layers = key, layers
         return layers
 
