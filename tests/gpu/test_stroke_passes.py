@@ -83,7 +83,7 @@ SHAPES = {"zigzag": zigzag, "slanted": slanted, "dashed": dashed, "discs": discs
 WIDTHS = (0.5, 1.0, 2.5, 12.0)
 
 
-def stroke_image(lines, color, background, draw, *, over=None, margin=0.5):
+def stroke_image(lines, color, background, draw, *, over=None, margin=0.5, bounds=None):
     ctx, renderer, compositor, fbo = lines
     fbo.use()
     ctx.viewport = (0, 0, *SIZE)
@@ -94,7 +94,7 @@ def stroke_image(lines, color, background, draw, *, over=None, margin=0.5):
         draw(renderer, color=color, min_coverage=min_coverage, composite_over=composite_over)
 
     try:
-        compositor.stroke(color, passes, over=over)
+        compositor.stroke(color, passes, over=over, bounds=bounds)
     finally:
         renderer.aa_margin_px = 0.5
     assert ctx.error == "GL_NO_ERROR"
@@ -197,3 +197,45 @@ def test_the_solid_program_draws_what_a_dash_longer_than_the_stroke_draws(lines,
     assert_same_pixels(stroke_image(lines, color, background, solid),
                        stroke_image(lines, color, background, one_long_dash),
                        f"solid-program-{width}", background)
+
+
+def test_a_scissored_resolve_changes_no_pixel_but_a_wrong_box_would(lines):
+    color, background = (0.8, 0.1, 0.1, 0.6), (1.0, 1.0, 1.0)
+    draw = zigzag(4.0)                   # x 20..140, y 60..90, 4 px wide
+    full = stroke_image(lines, color, background, draw)
+    tight = stroke_image(lines, color, background, draw, bounds=lambda: (16, 56, 128, 38))
+    assert_same_pixels(tight, full, "scissored-resolve", background)
+    cut = stroke_image(lines, color, background, draw, bounds=lambda: (0, 0, 80, 120))
+    assert np.abs(cut[:, 90:, :3] - full[:, 90:, :3]).max() > 0.2   # the box is applied
+
+
+@pytest.mark.parametrize("overlays", [
+    {"convex_hull": True, "tangents": True},
+    {"curvature_comb": True, "continuity_markers": True},
+])
+def test_the_renderer_boxes_hold_every_pixel_of_their_strokes(gl_ctx, monkeypatch, overlays):
+    """Small strokes (tangent handles, hulls, combs) get scissored resolves: the picture is
+    the one with whole-view resolves, bit for bit."""
+    import viewer.gl.renderer as renderer_module
+    from viewer.gl.renderer import Renderer
+    from viewer.scene import Camera, CurveSpec, Overlays, Scene
+
+    x = np.linspace(30, 130, 6)
+    curves = [CurveSpec(kind, np.c_[x + 10 * i, 30 + 25 * i + 12 * np.sin(x / 9)],
+                        color=color, width=2.0 + i)
+              for i, (kind, color) in enumerate((("hermite", "#d62728"), ("natural", "#2ca02c"),
+                                                 ("kochanek-bartels", "#9467bd")))]
+    curves[0].tangents = np.tile([[25.0, 10.0]], (6, 1))
+    scene = Scene(size=SIZE, camera=Camera(mode="2d", bounds=(0.0, 0.0, 160.0, 120.0)),
+                  overlays=Overlays(**overlays), curves=curves)
+    pictures = []
+    for boxed in (True, False):
+        if not boxed:
+            monkeypatch.setattr(renderer_module, "_pixel_bounds", lambda *args: None)
+        renderer = Renderer(gl_ctx)
+        try:
+            pictures.append(np.asarray(renderer.render_image(scene)))
+        finally:
+            renderer.release()
+    differ = np.any(pictures[0] != pictures[1], axis=-1)
+    assert not differ.any(), f"{int(differ.sum())} pixels differ with scissored resolves"

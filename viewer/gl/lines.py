@@ -181,6 +181,7 @@ class StrokeCompositor:
         *,
         depth_test: bool = False,
         over: Sequence[float] | None = None,
+        bounds: Callable[[], tuple[int, int, int, int] | None] | None = None,
     ) -> None:
         """Draw one stroke of ``color`` (RGB or RGBA, 0..1); ``draw(min_coverage)`` draws it.
 
@@ -199,6 +200,11 @@ class StrokeCompositor:
         ``draw(0.0, composite_over=(r, g, b, 1.0))``, which ``draw`` must hand to the
         ``composite_over`` uniform (see :func:`direct_blend_equation`). Otherwise ``draw``
         is called as above.
+
+        ``bounds()``, called only when the resolve pass is needed, may give the window
+        pixels ``(x, y, width, height)`` (origin bottom-left) outside which the stroke
+        covers nothing: the resolve is scissored to them (None: the whole viewport).
+        Outside its stroke the resolve changes no pixel, so this only saves its time.
         """
         rgba = _rgba(color)
         ctx, fbo = self.ctx, self.ctx.fbo
@@ -238,7 +244,14 @@ class StrokeCompositor:
                 moderngl.ZERO,
             )
             self._program["stroke_color"].value = rgba[:3]
-            self._vao.render(moderngl.TRIANGLES, vertices=3)
+            box = bounds() if bounds is not None else None
+            if box is not None:
+                ctx.scissor = box
+            try:
+                self._vao.render(moderngl.TRIANGLES, vertices=3)
+            finally:
+                if box is not None:
+                    ctx.scissor = None
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         if depth_test:
             # Blending (ZERO, ONE) keeps the colour buffer as it is, on top of the mask.

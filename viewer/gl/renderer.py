@@ -31,7 +31,7 @@ import moderngl
 import numpy as np
 from PIL import Image
 
-from viewer.camera import orthographic, view_projection
+from viewer.camera import orthographic, project_to_pixels, view_projection
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
 from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
@@ -269,12 +269,13 @@ class Renderer:
                                    dash=p.style.dash, **passed)
                 else:
                     lines.discs(p.centers, color=p.color, diameter=p.diameter, **passed)
-        self._stroke(_stroke_color(group[0]), draw, depth_test=depth_test)
+        self._stroke(_stroke_color(group[0]), draw, depth_test=depth_test,
+                     bounds=lambda: _pixel_bounds(group, mvp, viewport))
 
-    def _stroke(self, color: Any, draw: Any, *, depth_test: bool) -> None:
+    def _stroke(self, color: Any, draw: Any, *, depth_test: bool, bounds: Any = None) -> None:
         """One stroke through the compositor: in one pass if it is the first thing drawn."""
         over, self._over = self._over, None
-        self.compositor.stroke(color, draw, depth_test=depth_test, over=over)
+        self.compositor.stroke(color, draw, depth_test=depth_test, over=over, bounds=bounds)
 
     def _filled_discs(self, discs: Discs, mvp: np.ndarray, viewport: tuple[int, int]) -> None:
         # Opaque rim-and-fill discs in one pass, painted in order (each on top of the ones
@@ -429,6 +430,41 @@ class Renderer:
         if self.tubes is not None:
             self.tubes.release()
             self.tubes = None
+
+
+def _pixel_bounds(group: Sequence[Any], mvp: np.ndarray, viewport: tuple[int, int]
+                  ) -> tuple[int, int, int, int] | None:
+    """The window pixels ``(x, y, width, height)`` a group of CPU strokes can cover (their
+    points' box grown by the widest reach), or None where that is not known (a point
+    behind a perspective eye) or is the whole viewport anyway."""
+    points, reach = [], 0.0
+    for p in group:
+        if isinstance(p, Polylines):
+            points.extend(p.paths)
+            reach = max(reach, 0.5 * p.style.width)
+        elif isinstance(p, Segments):
+            points.extend((p.starts, p.ends))
+            reach = max(reach, 0.5 * p.style.width)
+        else:
+            points.append(p.centers)
+            reach = max(reach, 0.5 * p.diameter)
+    points = [np.asarray(q, dtype=np.float64) for q in points if len(q)]
+    if not points:
+        return None
+    if len({q.shape[1] for q in points}) > 1:
+        points = [np.c_[q, np.zeros(len(q))] if q.shape[1] == 2 else q for q in points]
+    pixels, clip_w = project_to_pixels(np.concatenate(points), mvp, viewport)
+    if not ((clip_w > 0).all() and np.isfinite(pixels).all()):
+        return None
+    # NB: the ramp's 0.5 px and the quads' margin, and a pixel more for rounding.
+    margin = reach + 2.0
+    low = np.maximum(np.floor(pixels.min(axis=0) - margin), 0)
+    high = np.minimum(np.ceil(pixels.max(axis=0) + margin), viewport)
+    if (high <= low).any():
+        return (0, 0, 0, 0)
+    if (low <= 0).all() and (high >= viewport).all():
+        return None
+    return int(low[0]), int(low[1]), int(high[0] - low[0]), int(high[1] - low[1])
 
 
 def _positions(primitives: Sequence[CurvePrimitive], changed: Iterable[int] | None
