@@ -234,3 +234,23 @@ def test_dashed_runs_are_captured_with_their_dashes(gl_ctx):
         gl_ctx.detect_framebuffer(0).use()
         for obj in (fbo, compositor, batch, pipeline):
             obj.release()
+
+
+def test_runs_no_longer_drawn_are_forgotten_and_their_space_reused(renderer):
+    """Scene after scene on one renderer (a window opening files): the buffer does not fill
+    up with the quads of scenes gone, and each new scene is still captured."""
+    used = []
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        x = np.linspace(5, 235, 3000)
+        scene = Scene(size=SIZE, camera=Camera(mode="2d", bounds=(0.0, 0.0, 240.0, 180.0)),
+                      overlays=Overlays(control_points=False, control_graph=False),
+                      curves=[CurveSpec("catmull-rom",
+                                        np.c_[x, 90 + 60 * np.sin(x / rng.uniform(3, 9))])])
+        first, second, third = pictures(renderer, scene)
+        assert np.array_equal(third, first) and np.array_equal(second, first)
+        pieces = renderer.batch.pieces
+        assert pieces.live == 2999               # this scene's pieces, all valid
+        used.append(pieces.used)
+    # Pieces of scenes gone are reclaimed once they outnumber half the buffer (+ 4096).
+    assert max(used) <= 2 * (2999 + 4096) + 2999 and min(used[3:]) < max(used), used

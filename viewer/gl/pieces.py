@@ -102,6 +102,7 @@ class _RunTable:
         self.first = np.zeros(chunks, dtype=np.int64)
         self.count = np.zeros(chunks, dtype=np.int64)
         self.seen = np.full(chunks, -1, dtype=np.int64)
+        self.drawn = True          # since the last end_frame()
 
 
 class PieceBuffer:
@@ -138,8 +139,15 @@ class PieceBuffer:
 
     @property
     def live(self) -> int:
-        """Pieces of captures still in use."""
-        return int(sum(t.count[t.captured >= 0].sum() for t in self._tables.values()))
+        """Pieces of captures still valid when last drawn."""
+        return int(sum(t.count[t.captured == t.seen].sum() for t in self._tables.values()))
+
+    def end_frame(self) -> None:
+        """Forget the runs no draw asked for since the last call (a new scene, curves
+        regrouped into other runs): their pieces become space to reclaim."""
+        self._tables = {key: table for key, table in self._tables.items() if table.drawn}
+        for table in self._tables.values():
+            table.drawn = False
 
     def _reserve(self, pieces: int) -> None:
         """Room for ``pieces``, keeping what is captured (copied into the bigger buffer)."""
@@ -185,11 +193,18 @@ class PieceBuffer:
         table = self._tables.get(key)
         if table is None:
             table = self._tables[key] = _RunTable(len(starts))
+        table.drawn = True
         valid = table.captured == chunk_stamps
         stable = ~valid & (table.seen == chunk_stamps)
         table.seen[:] = chunk_stamps
         if stable.any() and self.used - self.live > self.used // 2 + 4096:
+            # Mostly superseded pieces: start the buffer again, this run's unchanged
+            # chunks first (the other runs' are captured again as they are drawn).
             self._compact()
+            stable |= valid
+            valid[:] = False
+            table = self._tables[key] = _RunTable(len(starts))
+            table.seen[:] = chunk_stamps
         for chunk in np.flatnonzero(stable):
             if self.used >= MAX_PIECES:
                 break

@@ -165,6 +165,8 @@ class Renderer:
             self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
         finally:
             self._over = None
+        if self.batch is not None and self.batch.pieces is not None:
+            self.batch.pieces.end_frame()
         check_gl_error(ctx, "after drawing the scene")
 
     def _scene_layers(self, scene: Any, viewport: tuple[int, int], mvp: np.ndarray,
