@@ -191,7 +191,10 @@ def _changed_runs(old: np.ndarray, new: np.ndarray, max_runs: int = 32) -> list[
     NB: more than ``max_runs`` scattered runs are merged into one span: one large write is
     cheaper than many small ones.
     """
-    changed = (old.view(np.uint8).reshape(len(old), -1) != new.view(np.uint8).reshape(len(new), -1))
+    # NB: compared as 32-bit words (every field is float32): a quarter of the byte
+    # compares, on 10⁴ keys every frame of a drag.
+    word = np.uint32 if old.dtype.itemsize % 4 == 0 else np.uint8
+    changed = old.view(word).reshape(len(old), -1) != new.view(word).reshape(len(new), -1)
     rows = np.flatnonzero(changed.any(axis=1))
     if rows.size == 0:
         return []
