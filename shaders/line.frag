@@ -10,8 +10,7 @@
 // Inputs:   from line.geom: g_start, g_end (window px), g_along (px); the fragment's
 //           window position is gl_FragCoord.xy
 // Uniforms: line_width (px), line_color (RGBA, straight alpha),
-//           dash_length, dash_gap (px; dash_length = 0 draws a solid line; a program built
-//           with SOLID_STROKE defined ignores them and draws solid only) — or, with
+//           dash_length, dash_gap (px; dash_length = 0 draws a solid line) — or, with
 //           STYLE_FROM_RECORDS, the same from line.geom's g_color, g_width, g_dash;
 //           min_coverage (fragments with no more coverage are discarded; 0 by default,
 //           0.5 for the depth pass of 3D strokes so their faint fringe hides nothing);
@@ -64,10 +63,6 @@ void main() {
 
     // Distance along the axis from `a` to the nearest inked interval.
     float along_distance;
-#ifndef SOLID_STROKE
-    // NB: llvmpipe evaluates this search even for solid strokes (its branches are masks
-    // over SIMD lanes), so undashed strokes get a program without it (SOLID_STROKE):
-    // that took a seventh off a frame of 1000 long curves (benchmarks/bench_peers.py).
     if (dash_length > 0.0) {
         float period = dash_length + max(dash_gap, 0.0);
         float k = floor((g_along + clamp(a, 0.0, len)) / period);
@@ -81,9 +76,7 @@ void main() {
                 along_distance = min(along_distance, max(max(lo - a, a - hi), 0.0));
             }
         }
-    } else
-#endif
-    {
+    } else {
         along_distance = max(max(-a, a - len), 0.0);
     }
 

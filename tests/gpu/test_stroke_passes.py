@@ -8,8 +8,7 @@ Three shortcuts of the 2D frame, each against the path it replaces, on the same 
   whole-view resolve;
 - quads with a 1/32 px margin where fragments are shaded at pixel centres against the
   0.5 px margin multisampled targets keep;
-- the solid program (no dash search) against the dashed one drawing a dash longer than
-  the stroke.
+- resolves scissored to a stroke's pixel box against whole-view ones.
 
 "The same" is every channel of every pixel within 1/255 (the one-pass colour is rounded
 once, the two passes round the coverage to 8 bits first). A failure writes both images
@@ -179,24 +178,6 @@ def test_multisampled_targets_keep_the_wide_margin(gl_ctx):
         gl_ctx.detect_framebuffer(0).use()
         for obj in (plain, multisampled, colour):
             obj.release()
-
-
-@pytest.mark.parametrize("width", WIDTHS)
-def test_the_solid_program_draws_what_a_dash_longer_than_the_stroke_draws(lines, width):
-    color, background = (0.0, 0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
-    t = np.linspace(0, 2 * np.pi, 90)
-    circle = np.c_[80 + 55 * np.cos(t), 60 + 40 * np.sin(t)]
-
-    def solid(r, **kw):
-        r.polyline(circle, mvp=MVP_PIXELS, viewport_size=SIZE, width=width, **kw)
-
-    def one_long_dash(r, **kw):
-        r.polyline(circle, mvp=MVP_PIXELS, viewport_size=SIZE, width=width, dash=(1e4, 0.0),
-                   **kw)
-
-    assert_same_pixels(stroke_image(lines, color, background, solid),
-                       stroke_image(lines, color, background, one_long_dash),
-                       f"solid-program-{width}", background)
 
 
 def test_a_scissored_resolve_changes_no_pixel_but_a_wrong_box_would(lines):

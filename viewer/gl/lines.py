@@ -37,11 +37,8 @@ __all__ = [
 RGBA = tuple[float, float, float, float]
 
 
-def line_program(ctx: moderngl.Context, *, solid: bool = False) -> moderngl.Program:
+def line_program(ctx: moderngl.Context) -> moderngl.Program:
     """Link ``line.vert -> line.geom -> line.frag``, the program for CPU polylines.
-
-    ``solid=True`` links the variant without dashes (``SOLID_STROKE``), which shades
-    undashed strokes faster on llvmpipe.
 
     Examples
     --------
@@ -49,8 +46,7 @@ def line_program(ctx: moderngl.Context, *, solid: bool = False) -> moderngl.Prog
     >>> sorted(name for name in program)       # doctest: +SKIP
     ['dash_gap', 'dash_length', 'in_along', 'in_position', 'line_color', ...]
     """
-    return build_program(ctx, vertex="line.vert", geometry="line.geom", fragment="line.frag",
-                         defines={"SOLID_STROKE": "1"} if solid else None)
+    return build_program(ctx, vertex="line.vert", geometry="line.geom", fragment="line.frag")
 
 
 def aa_margin_px(ctx: moderngl.Context) -> float:
@@ -306,7 +302,6 @@ class LineRenderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self.program = line_program(ctx)
-        self.solid_program = line_program(ctx, solid=True)
         #: The quads' margin (:func:`aa_margin_px`); the renderer sets it for its target.
         self.aa_margin_px = 0.5
         self.disc_program = build_program(ctx, vertex="disc.vert", fragment="disc.frag")
@@ -315,7 +310,6 @@ class LineRenderer:
         self._capacity = 0
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
-        self._solid_vao: moderngl.VertexArray | None = None
         self._disc_vao: moderngl.VertexArray | None = None
         self._reserve(256)
 
@@ -323,15 +317,12 @@ class LineRenderer:
         if vertices <= self._capacity:
             return
         capacity = max(vertices, 2 * self._capacity)
-        for obj in (self._vao, self._solid_vao, self._disc_vao, self._buffer):
+        for obj in (self._vao, self._disc_vao, self._buffer):
             if obj is not None:
                 obj.release()
         self._buffer = self.ctx.buffer(reserve=capacity * self._VERTEX_BYTES, dynamic=True)
         self._vao = self.ctx.vertex_array(
             self.program, [(self._buffer, "3f 1f", "in_position", "in_along")]
-        )
-        self._solid_vao = self.ctx.vertex_array(
-            self.solid_program, [(self._buffer, "3f 4x", "in_position")]
         )
         self._disc_vao = self.ctx.vertex_array(
             self.disc_program, [(self._buffer, "3f 4x", "in_position")]
@@ -366,8 +357,7 @@ class LineRenderer:
         vertices[:, 3] = along
         self._reserve(count)
         self._buffer.write(vertices.tobytes())
-        program, vao = (self.solid_program, self._solid_vao) if dash is None else (
-            self.program, self._vao)
+        program = self.program
         program["mvp"].write(gl_matrix(mvp))
         program["viewport_size"].value = tuple(float(v) for v in viewport_size)
         program["line_width"].value = float(width)
@@ -377,17 +367,15 @@ class LineRenderer:
         # NB: set on every draw (uniforms persist): only StrokeCompositor's one-pass
         # strokes paint over a known colour.
         program["composite_over"].value = _over(composite_over)
-        if dash is not None:
-            program["dash_length"].value = dash_length
-            program["dash_gap"].value = dash_gap
-        vao.render(mode, vertices=count)
+        program["dash_length"].value = dash_length
+        program["dash_gap"].value = dash_gap
+        self._vao.render(mode, vertices=count)
 
     def set_uniform(self, name: str, value: Any) -> None:
-        """Set a line-stage uniform (``depth_fade``, ``depth_offset``) on both programs,
-        where the linker kept it."""
-        for program in (self.program, self.solid_program):
-            if name in program:
-                program[name].value = value
+        """Set a line-stage uniform (``depth_fade``, ``depth_offset``) where the linker
+        kept it."""
+        if name in self.program:
+            self.program[name].value = value
 
     def polyline(
         self,
@@ -601,11 +589,10 @@ class LineRenderer:
 
     def release(self) -> None:
         """Free the GL objects."""
-        for obj in (self._vao, self._solid_vao, self._disc_vao, self._buffer, self.program,
-                    self.solid_program, self.disc_program):
+        for obj in (self._vao, self._disc_vao, self._buffer, self.program, self.disc_program):
             if obj is not None:
                 obj.release()
-        self._vao = self._solid_vao = self._disc_vao = self._buffer = None
+        self._vao = self._disc_vao = self._buffer = None
         self._capacity = 0
 
 

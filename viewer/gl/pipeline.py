@@ -202,10 +202,10 @@ class CurvePipeline:
     def _program(self, name: str) -> moderngl.Program:
         """The programs, compiled on first use.
 
-        - ``draw`` / ``draw_solid``: the curve stages -> line.geom -> line.frag, dashed or
-          not; ``capture``: the same stages up to line.geom, its quads captured
-          (viewer.gl.pieces.CAPTURED) with no raster;
-        - ``quads`` / ``quads_solid``: quad.vert -> line.frag, redrawing captured quads;
+        - ``draw``: the curve stages -> line.geom -> line.frag; ``capture``: the same
+          stages up to line.geom, its quads captured (viewer.gl.pieces.CAPTURED) with no
+          raster;
+        - ``quads``: quad.vert -> line.frag, redrawing captured quads;
         - ``readback``: the curve stages -> readback.geom -> readback.frag.
         """
         program = self._programs.get(name)
@@ -213,10 +213,7 @@ class CurvePipeline:
             defines = spline_defines()
             if name != "readback":
                 defines["STYLE_FROM_RECORDS"] = "1"
-            if name.endswith("_solid"):
-                # Undashed runs: line.frag without its dash search (viewer.gl.lines).
-                defines["SOLID_STROKE"] = "1"
-            if name.startswith("quads"):
+            if name == "quads":
                 program = build_program(self.ctx, vertex="quad.vert", fragment="line.frag",
                                         defines=defines)
             else:
@@ -278,12 +275,11 @@ class CurvePipeline:
         """Make every GL object drawing ``batch`` will need (its vertex arrays for each
         program, its piece buffer), so that their number stays the same from frame to
         frame whichever path a run takes."""
-        for name in ("draw", "draw_solid", "capture"):
+        for name in ("draw", "capture"):
             batch.vertex_array(self._program(name))
         if batch.pieces is None:
             batch.pieces = PieceBuffer(self.ctx)
-        for name in ("quads", "quads_solid"):
-            batch.pieces.vertex_array(self._program(name))
+        batch.pieces.vertex_array(self._program("quads"))
 
     def draw_run(
         self,
@@ -307,10 +303,6 @@ class CurvePipeline:
         ...     pipeline.draw_run(batch, run, mvp=mvp, viewport=(800, 600))   # doctest: +SKIP
         """
         batch.set_view(mvp)
-        solid = "_solid" if run.dash is None else ""
-        # NB: a run is one dash pattern (batch.runs splits where it changes), so an
-        # undashed one takes the programs without dashes. (The halos' run spans curves of
-        # any dashes with run.dash None: halos are drawn undashed anyway.)
         values = {
             "viewport_size": tuple(float(v) for v in viewport),
             "tolerance_px": float(tolerance_px),
@@ -333,8 +325,8 @@ class CurvePipeline:
         settings = tuple((name, tuple(np.ravel(values[name])))
                          for name in _QUAD_SETTINGS)
         self.prepare(batch)
-        capture, quads = self._program("capture"), self._program("quads" + solid)
-        direct = self._program("draw" + solid)
+        capture, quads = self._program("capture"), self._program("quads")
+        direct = self._program("draw")
         for program in (capture, quads, direct):
             _set_uniforms(program, values)
         batch.records.use(_RECORDS_UNIT)
