@@ -11,13 +11,16 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
 - **warm frame**: the scene drawn again with nothing changed. splineview:
   ``Renderer.draw`` into an offscreen framebuffer + ``ctx.finish()`` (a window frame,
   no read-back); matplotlib: ``canvas.draw()``. Also splineview with the pixels read back
-  (``fbo.read``), the like-for-like of Agg's in-memory buffer.
+  (``fbo.read``), the like-for-like of Agg's in-memory buffer. From the second repeat on,
+  splineview redraws the stroke quads it captured (viewer/gl/pieces.py), as a window does
+  while its curves and view stay the same.
 - **first image in a fresh process**: ``python -c`` that imports, builds the scene and
   writes a PNG, timed as a whole process (includes interpreter start, imports, EGL
   context and shader compilation for splineview; imports, figure and ``savefig`` for
   matplotlib).
 - **one key moved** in a 10⁴-key curve: splineview rebuilds the curve, draws with the
-  changed curve named (one key record written) and finishes; matplotlib resamples
+  changed curve named (one key record written, the 256-patch chunk holding it tessellated
+  again, the rest redrawn from its capture) and finishes; matplotlib resamples
   (``curve.sample(16)``), ``set_data`` and ``canvas.draw()``.
 
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
