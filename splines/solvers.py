@@ -10,11 +10,13 @@ of the bi-infinite operator ``[1 4 1]``, the Toeplitz matrix ``g[i − j]`` with
 rounding, the inverse is banded: cut into blocks of 32 samples, block ``b`` of the
 solution is ``A₀ v_b`` plus one contribution from each neighbouring block, and those are
 rank one (a single exponential), so a block's whole input fits in 34 numbers: its own 32
-and one summary of each neighbour. The solve is then two small products over all keys and
-coordinates at once, O(n). The end rows are met exactly by adding multiples of the two
-homogeneous solutions ``(−μ)^k`` and ``(−μ)^(n−1−k)``; periodic systems are solved on a
-periodically padded sequence. Curves of up to 256 keys take one product with the dense
-inverse of their whole system instead, computed once per size and end condition.
+and one summary of each neighbour. The solve is then O(n): one small product over all
+blocks for the summaries, and one ``(dim, 34) @ (34, 32)`` product per block, every
+coordinate at once, reading and writing the keys' own ``(n, dim)`` layout. The end rows
+are met exactly by adding multiples of the two homogeneous solutions ``(−μ)^k`` and
+``(−μ)^(n−1−k)``; periodic systems are solved on a periodically padded sequence. Curves
+of up to 256 keys take one product with the dense inverse of their whole system instead,
+computed once per size and end condition.
 
 The products run through :func:`small_products`, which hands BLAS row blocks small enough
 that it stays on one thread: on a machine whose other cores are busy, a threaded BLAS
@@ -126,79 +128,71 @@ def small_products(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> np.ndarray:
     return out
 
 
-def _banded_inverse(sequences: np.ndarray, offset: int, length: int) -> np.ndarray:
-    """``3 g * v`` (the bi-infinite inverse, convolved) for each row ``v`` of ``sequences``.
+@lru_cache(maxsize=4)
+def _block_summaries(dim: int) -> np.ndarray:
+    """``kron(_SUMMARIES, I_dim)``: one block of 32 keys, its coordinates interleaved as
+    stored (a row of ``32·dim``), times it gives the block's two summaries per coordinate."""
+    summaries = np.kron(_SUMMARIES, np.eye(dim))
+    summaries.setflags(write=False)
+    return summaries
 
-    ``v`` is row ``r`` of ``sequences[r, 2 + offset : 2 + offset + length] −
-    sequences[r, offset : offset + length]``, placed at indices ``1 .. length`` and zero
-    elsewhere (the natural spline's right-hand side, a third of it). Returns a
-    ``(rows, blocks, 32)`` view: ``[r, i // 32, i % 32]`` is row r's solution at index i.
+
+def _banded_particular(sequence: np.ndarray, first_block: int, out: np.ndarray) -> np.ndarray:
+    """``out[i] = (3 g * v)[32·first_block + i]``, the bi-infinite inverse convolved with the
+    differences ``v_i = sequence[i + 1] − sequence[i − 1]`` (``1 ≤ i ≤ L − 2``, zero elsewhere).
+
+    ``sequence`` is ``(L, dim)`` with contiguous rows, ``out`` ``(n, dim)`` (any strides; the
+    fast path needs unit column stride). Work stays in the keys' own layout: block ``b`` is
+    a ``(34, dim)`` slab, its 32 differences and then the summaries its neighbours hand it,
+    so a block seen transposed (``(dim, 34)``, a column-major matrix BLAS takes as it is)
+    times ``_BANDED`` is that block's solution, which BLAS writes, transposed again, straight
+    into ``out``. NB: a row per coordinate and block (the previous layout) needs two strided
+    copies, the differences read across the keys and the solutions written back: 1.2 ms
+    against 0.92 ms for this solve of 10⁵ keys in 3D.
     """
-    k = len(sequences)
-    count = -(-(length + 2) // _TAPS)
-    # Each row gets a zero block in front and the whole batch one at the end, so no block
-    # sees a neighbour of another row; the total is rounded up to whole product batches.
-    blocks = k * (count + 1) + 1
-    rows_each = rows_per_product(*_BANDED.shape)
-    total = -(-blocks // rows_each) * rows_each
-    augmented = scratch("solve.augmented", (total, _TAPS + 2))
-    blocked = augmented[: k * (count + 1)].reshape(k, count + 1, _TAPS + 2)
-    rows = blocked[:, 1:, :_TAPS]
-    # The scratch holds the last call's numbers: zero every sample that is not written
-    # below (zero blocks, index 0, indices past ``length``, the spare batch rows), not all.
-    blocked[:, 0, :_TAPS] = 0.0
-    rows[:, 0, 0] = 0.0
-    past = length + 1  # first index past the data
-    rows[:, past // _TAPS, past % _TAPS :] = 0.0
-    rows[:, past // _TAPS + 1 :] = 0.0
-    augmented[k * (count + 1) :, :_TAPS] = 0.0
-    augmented[0, _TAPS] = augmented[-1, _TAPS + 1] = 0.0
-    # NB: the differences go straight into the blocks, whole blocks through a reshaped
-    # view, the ragged first and last ones apart: no intermediate sequence to copy.
-    full = (length + 1) // _TAPS  # blocks 1 .. full - 1 hold only indices 1 .. length
-    first = min(_TAPS, length + 1)
-    np.subtract(
-        sequences[:, 2 + offset : offset + first + 1],
-        sequences[:, offset : offset + first - 1],
-        out=rows[:, 0, 1:first],
-    )
+    length, dim = sequence.shape
+    blocks = -(-length // _TAPS)
+    work = scratch("solve.work", (blocks, _TAPS + 2, dim))
+    # The differences at indices 1 .. length - 2, straight into the slabs: the ragged first
+    # block, whole blocks through a reshaped view, the ragged last one; zero everywhere else
+    # (the scratch holds the last call's numbers).
+    last = length - 2
+    work[0, 0] = 0.0
+    first = min(_TAPS - 1, last)
+    np.subtract(sequence[2 : first + 2], sequence[:first], out=work[0, 1 : first + 1])
+    full = (last + 1) // _TAPS  # blocks 1 .. full - 1 hold only indices 1 .. last
     if full > 1:
-        span = slice(offset + _TAPS - 1, offset + full * _TAPS - 1)
         np.subtract(
-            sequences[:, span.start + 2 : span.stop + 2].reshape(k, full - 1, _TAPS),
-            sequences[:, span].reshape(k, full - 1, _TAPS),
-            out=rows[:, 1:full],
+            sequence[_TAPS + 1 : full * _TAPS + 1].reshape(full - 1, _TAPS, dim),
+            sequence[_TAPS - 1 : full * _TAPS - 1].reshape(full - 1, _TAPS, dim),
+            out=work[1:full, :_TAPS],
         )
-    tail = max(full * _TAPS, first)  # a multiple of 32 when anything is left
-    if tail <= length:
+    tail = max(full, 1) * _TAPS  # first index not written yet
+    if tail <= last:
         np.subtract(
-            sequences[:, offset + tail + 1 : offset + length + 2],
-            sequences[:, offset + tail - 1 : offset + length],
-            out=rows[:, tail // _TAPS, : length + 1 - tail],
+            sequence[tail + 1 : last + 2],
+            sequence[tail - 1 : last],
+            out=work[tail // _TAPS, : last + 1 - tail],
         )
-    summaries = scratch("solve.summaries", (total, 2))
-    small_products(augmented[:, :_TAPS], _SUMMARIES, summaries)
-    augmented[1:, _TAPS] = summaries[:-1, 0]
-    augmented[:-1, _TAPS + 1] = summaries[1:, 1]
-    solution = scratch("solve.solution", (total, _TAPS))
-    small_products(augmented, _BANDED, solution)
-    return solution[: k * (count + 1)].reshape(k, count + 1, _TAPS)[:, 1:]
-
-
-def _transpose_blocks(solved: np.ndarray, first_block: int, out: np.ndarray) -> None:
-    """``out[i, r] = solved[r, first_block + i // 32, i % 32]`` for the (n, rows) ``out``.
-
-    NB: one strided copy from the blocks straight into the caller's layout; flattening
-    the blocks first would copy them once more.
-    """
+    past = last + 1
+    work[past // _TAPS, past % _TAPS : _TAPS] = 0.0
+    work[past // _TAPS + 1 :, :_TAPS] = 0.0
+    # Each block's summaries (one product over all blocks), handed to its neighbours.
+    summaries = scratch("solve.summaries", (blocks, 2 * dim))
+    slabs = work.reshape(blocks, (_TAPS + 2) * dim)
+    small_products(slabs[:, : _TAPS * dim], _block_summaries(dim), summaries)
+    work[0, _TAPS] = work[-1, _TAPS + 1] = 0.0
+    work[1:, _TAPS] = summaries[:-1, :dim]
+    work[:-1, _TAPS + 1] = summaries[1:, dim:]
+    # One (dim, 34) @ (34, 32) product per block, written into out as (dim, 32) blocks.
     n = len(out)
-    full = n // _TAPS
-    if full:
-        out[: full * _TAPS].reshape(full, _TAPS, -1)[:] = solved[
-            :, first_block : first_block + full
-        ].transpose(1, 2, 0)
-    if full * _TAPS < n:
-        out[full * _TAPS :] = solved[:, first_block + full, : n - full * _TAPS].T
+    whole = n // _TAPS
+    used = work[first_block : first_block + whole].transpose(0, 2, 1)
+    np.matmul(used, _BANDED, out=out[: whole * _TAPS].reshape(whole, _TAPS, dim).swapaxes(1, 2))
+    if whole * _TAPS < n:
+        rest = work[first_block + whole].T @ _BANDED[:, : n - whole * _TAPS]
+        out[whole * _TAPS :] = rest.T
+    return out
 
 
 #: Up to this many keys the solve is one product with a cached dense inverse.
@@ -305,7 +299,6 @@ def natural_spline_tangents(
         if end_tangent is not None:
             tangents += np.multiply.outer(end, end_tangent)
         return tangents
-    coordinates = points.T  # (dim, n) view: the solve runs along each coordinate's row
     if closed:
         # The periodic solution is the bi-infinite one for the periodically repeated
         # right-hand side; 63 samples of padding put the padding's own ends past reach
@@ -313,19 +306,16 @@ def natural_spline_tangents(
         pad = 2 * _TAPS - 1
         if n > pad:
             # NB: slices, not a modular index array: a third of the time at 10⁵ keys.
-            extended = np.concatenate(
-                [coordinates[:, n - pad - 1 :], coordinates, coordinates[:, : pad + 1]], axis=1
-            )
+            extended = np.concatenate([points[n - pad - 1 :], points, points[: pad + 1]])
         else:
-            extended = coordinates[:, np.arange(-pad - 1, n + pad + 1) % n]
-        solved = _banded_inverse(extended, 0, n + 2 * pad)
-        _transpose_blocks(solved, (pad + 1) // _TAPS, tangents)
-        return tangents
+            extended = points[np.arange(-pad - 1, n + pad + 1) % n]
+        return _banded_particular(extended, (pad + 1) // _TAPS, tangents)
 
     # A particular solution of the interior rows (any values at the two end rows), then
     # the two homogeneous solutions that decay from either end, mixed so that the first and
     # last rows hold too.
-    _transpose_blocks(_banded_inverse(coordinates, 0, n - 2), 0, tangents)
+    _banded_particular(np.ascontiguousarray(points), 0, tangents)
+    coordinates = points.T  # (dim, n) view
     particular = tangents.T  # (dim, n) view
     from_start = _edge_decay(n)
     from_end = from_start[::-1]

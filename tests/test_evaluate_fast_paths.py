@@ -302,6 +302,55 @@ def test_dense_and_banded_solves_agree(monkeypatch, n, closed):
         assert close(banded, dense), end
 
 
+@pytest.mark.parametrize("n", [257, 287, 288, 289, 319, 320, 321, 4_129])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_banded_solve_at_block_boundaries_matches_scipy_tangents(n, dim):
+    """The banded solve works in blocks of 32 keys, the first and last ones ragged: every
+    key's tangent against scipy's, open (natural and clamped ends) and closed."""
+    points = random_points(n + dim, n, dim)
+    knots = np.arange(n, dtype=float)
+    rng = np.random.default_rng(n)
+    start, end = rng.normal(size=dim), rng.normal(size=dim)
+    cases = [
+        ({}, CubicSpline(knots, points, bc_type="natural")),
+        (
+            {"start_tangent": start, "end_tangent": end},
+            CubicSpline(knots, points, bc_type=((1, start), (1, end))),
+        ),
+        (
+            {"start_tangent": start},
+            CubicSpline(knots, points, bc_type=((1, start), (2, np.zeros(dim)))),
+        ),
+    ]
+    for ends, reference in cases:
+        tangents = solvers.natural_spline_tangents(points, **ends)
+        assert close(tangents, reference(knots, 1)), ends
+    with np.errstate(under="ignore"):  # scipy's periodic solve underflows (harmlessly)
+        periodic = CubicSpline(
+            np.arange(n + 1.0), np.vstack([points, points[:1]]), bc_type="periodic"
+        )
+    assert close(solvers.natural_spline_tangents(points, closed=True), periodic(knots, 1))
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_banded_solve_writes_into_strided_out_and_reads_strided_points(closed):
+    """The blocks' solutions go straight into ``out`` (a column block of per-key records);
+    points given as a strided or column-major array give the same tangents."""
+    points = random_points(7, 1_000, 3)
+    expected = solvers.natural_spline_tangents(points, closed=closed)
+    records = np.full((1_000, 2, 3), 7.0)
+    solvers.natural_spline_tangents(points, closed=closed, out=records[:, 1])
+    np.testing.assert_array_equal(records[:, 1], expected)
+    np.testing.assert_array_equal(records[:, 0], 7.0)  # the other field untouched
+    for given in (np.asfortranarray(points), np.repeat(points, 2, axis=0)[::2]):
+        np.testing.assert_array_equal(
+            solvers.natural_spline_tangents(given, closed=closed), expected
+        )
+    curve = sp.NaturalCubicSpline(np.asfortranarray(points), closed=closed)
+    np.testing.assert_array_equal(curve.points, points)
+    np.testing.assert_array_equal(curve.tangents_out, expected)
+
+
 def test_scratch_reuse_does_not_leak_between_solves():
     """Two long curves solved in turn share scratch buffers; neither sees the other."""
     a, b = random_points(1, 2_000, 3), random_points(2, 700, 2)
