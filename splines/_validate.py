@@ -87,9 +87,14 @@ def points_into(
     return target
 
 
-def point_array(value: ArrayLike, *, name: str = "points", minimum: int = 2) -> np.ndarray:
+def point_array(
+    value: ArrayLike, *, name: str = "points", minimum: int = 2, finite: bool = True
+) -> np.ndarray:
     """The checks of :func:`points` without the copy: a float64 ``(n, dim)`` array that may
     be the caller's own (read it, never keep or write it).
+
+    ``finite=False`` leaves out the check that every value is finite, for a caller that
+    makes it while copying the points (:func:`copy_checked`).
 
     Examples
     --------
@@ -106,9 +111,15 @@ def point_array(value: ArrayLike, *, name: str = "points", minimum: int = 2) -> 
         )
     if len(array) < minimum:
         raise ValueError(f"{name}: this kind needs at least {minimum} points, got {len(array)}")
+    if finite:
+        check_finite(array, name)
+    return array
+
+
+def check_finite(array: np.ndarray, name: str) -> None:
+    """Raise the error of the first value of ``array`` that is not finite, if any."""
     if not _all_finite(array):
         _first_non_finite(array, name)
-    return array
 
 
 def _all_finite(array: np.ndarray) -> bool:
@@ -150,21 +161,50 @@ def copy_rows(destination: np.ndarray, source: np.ndarray) -> None:
     destination.view(item)[:, 0] = source.view(item)[:, 0]
 
 
-def vectors_like(value: ArrayLike, reference: np.ndarray, name: str) -> np.ndarray:
-    """Per-key vectors (tangents) of exactly the shape of ``reference``."""
-    array = _as_float_array(value, name)
-    if array.shape != reference.shape:
-        raise ValueError(f"{name}: expected shape {reference.shape}, got {array.shape}")
-    _first_non_finite(array, name)
-    return np.ascontiguousarray(array)
+#: Rows per block of :func:`copy_checked`: a block of each source and of the records it is
+#: copied into stay in L2 between the copy and the check (best of 2¹³..2¹⁵ at 10⁵ keys).
+_COPY_BLOCK = 1 << 14
 
 
-def vectors_into(value: ArrayLike, target: np.ndarray, name: str) -> np.ndarray:
-    """:func:`vectors_like` copied straight into ``target`` (its shape is the reference).
+def copy_checked(copies: list[tuple[np.ndarray, np.ndarray, str]]) -> None:
+    """:func:`copy_rows` of every ``(target, source, name)``, each source checked finite.
+
+    The sources are ``(n, dim)`` float64 arrays of one length, already checked but for
+    finiteness; the targets views of per-key records, say. On a value that is not finite
+    the error names the first source (in the order given) that has one, and its first such
+    value, as the sources' own checks would.
+
+    NB: block by block, every source in turn: the records' cache lines are written while
+    they are in cache, not once per source, and each block is checked while it is (a
+    Hermite spline's points and tangents at 10⁵ keys: 0.62 against 0.93 ms).
 
     Examples
     --------
-    >>> vectors_into([[0, 1]], np.empty((2, 2)), "tangents")
+    >>> records = np.zeros((2, 2, 2))
+    >>> copy_checked([(records[:, 1], np.array([[1.0, 2.0], [3.0, np.nan]]), "tangents")])
+    Traceback (most recent call last):
+    ...
+    ValueError: tangents[1]: coordinate 1 is nan (every value must be finite)
+    """
+    finite = True
+    for start in range(0, len(copies[0][1]), _COPY_BLOCK):
+        rows = slice(start, start + _COPY_BLOCK)
+        for target, source, _ in copies:
+            block = source[rows]
+            copy_rows(target[rows], block)
+            finite = finite and _all_finite(block)
+    if not finite:
+        for _, source, name in copies:
+            check_finite(source, name)
+
+
+def vector_array(value: ArrayLike, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """Per-key vectors (tangents) as a float64 array of exactly ``shape``, not yet checked
+    finite (:func:`copy_checked` does that): the caller's own when it already is one.
+
+    Examples
+    --------
+    >>> vector_array([[0, 1]], (2, 2), "tangents")
     Traceback (most recent call last):
     ...
     ValueError: tangents: expected shape (2, 2), got (1, 2)
@@ -173,12 +213,20 @@ def vectors_into(value: ArrayLike, target: np.ndarray, name: str) -> np.ndarray:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as error:
         raise ValueError(f"{name}: expected numbers in a regular array ({error})") from None
-    if array.shape != target.shape:
-        raise ValueError(f"{name}: expected shape {target.shape}, got {array.shape}")
-    if not _all_finite(array):
-        _first_non_finite(array, name)
-    copy_rows(target, array)
-    return target
+    if array.shape != shape:
+        raise ValueError(f"{name}: expected shape {shape}, got {array.shape}")
+    if not array.flags.c_contiguous:
+        array = np.ascontiguousarray(array)
+    return array
+
+
+def vectors_like(value: ArrayLike, reference: np.ndarray, name: str) -> np.ndarray:
+    """Per-key vectors (tangents) of exactly the shape of ``reference``."""
+    array = _as_float_array(value, name)
+    if array.shape != reference.shape:
+        raise ValueError(f"{name}: expected shape {reference.shape}, got {array.shape}")
+    _first_non_finite(array, name)
+    return np.ascontiguousarray(array)
 
 
 def vector(value: ArrayLike, dim: int, name: str) -> np.ndarray:

@@ -120,7 +120,7 @@ def _set_open_end_tangents(
 
 
 def _hermite_records(
-    points: ArrayLike, closed: bool, shared: bool, validate: bool = True
+    points: ArrayLike, closed: bool, shared: bool, validate: bool = True, fill: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Validate the points straight into the key records of a Hermite-form curve.
 
@@ -131,13 +131,15 @@ def _hermite_records(
     which sampling reads in place. Returns ``(records, points, incoming, outgoing)``: the
     last three are ``(n, dim)`` views into the records (the tangents' the same one when
     shared), the tangents left to fill. ``validate=False`` takes points already validated
-    (a float64 ``(n, dim)`` array) and only copies them.
+    (a float64 ``(n, dim)`` array) and only copies them; ``fill=False`` leaves the points
+    to the caller too (:func:`_validate.copy_checked`, with the tangents).
     """
     source = _validate.point_array(points, minimum=3 if closed else 2) if validate else points
     n, dim = source.shape
     records = np.empty((n + 1 if closed else n, 2 if shared else 3, dim))
     points = records[:n, 0 if shared else 1]
-    _validate.copy_rows(points, source)
+    if fill:
+        _validate.copy_rows(points, source)
     if shared:
         return records, points, records[:n, 1], records[:n, 1]
     return records, points, records[:n, 0], records[:n, 2]
@@ -272,8 +274,11 @@ class NaturalCubicSpline(_HermiteForm):
         start_tangent: ArrayLike | None = None,
         end_tangent: ArrayLike | None = None,
     ) -> None:
-        source = _validate.point_array(points, minimum=3 if closed else 2)
-        records, points, _, tangents = _hermite_records(source, closed, True, validate=False)
+        source = _validate.point_array(points, minimum=3 if closed else 2, finite=False)
+        records, points, _, tangents = _hermite_records(
+            source, closed, True, validate=False, fill=False
+        )
+        _validate.copy_checked([(points, source, "points")])
         start, end = _end_tangent_arguments(points, closed, ends, start_tangent, end_tangent)
         # NB: the solve reads the points as given (contiguous rows) and writes the tangents
         # straight into the records sampling reads.
@@ -282,6 +287,19 @@ class NaturalCubicSpline(_HermiteForm):
         )
         self.ends = ends
         super().__init__(points, closed, records, np.ones(len(points), dtype=bool))
+
+
+def _given_tangents(tangents, tangents_in, tangents_out, ends) -> list[tuple[object, str]]:
+    """A Hermite spline's tangent arguments as ``(value, name)``: one, or incoming and outgoing."""
+    if ends != "natural":
+        raise ValueError("ends: a Hermite spline's end tangents are given with the tangents")
+    if tangents is not None:
+        if tangents_in is not None or tangents_out is not None:
+            raise ValueError("give either tangents= or tangents_in=/tangents_out=, not both")
+        return [(tangents, "tangents")]
+    if tangents_in is not None and tangents_out is not None:
+        return [(tangents_in, "tangents_in"), (tangents_out, "tangents_out")]
+    raise ValueError("a Hermite spline needs tangents= or both tangents_in= and tangents_out=")
 
 
 class HermiteSpline(_HermiteForm):
@@ -316,21 +334,22 @@ class HermiteSpline(_HermiteForm):
         closed: bool = False,
         ends: str = "natural",
     ) -> None:
-        shared = tangents is not None
-        records, points, into_in, into_out = _hermite_records(points, closed, shared)
-        if ends != "natural":
-            raise ValueError("ends: a Hermite spline's end tangents are given with the tangents")
-        if tangents is not None:
-            if tangents_in is not None or tangents_out is not None:
-                raise ValueError("give either tangents= or tangents_in=/tangents_out=, not both")
-            _validate.vectors_into(tangents, into_in, "tangents")
-        elif tangents_in is not None and tangents_out is not None:
-            _validate.vectors_into(tangents_in, into_in, "tangents_in")
-            _validate.vectors_into(tangents_out, into_out, "tangents_out")
-        else:
-            raise ValueError(
-                "a Hermite spline needs tangents= or both tangents_in= and tangents_out="
-            )
+        source = _validate.point_array(points, minimum=3 if closed else 2, finite=False)
+        try:
+            given = _given_tangents(tangents, tangents_in, tangents_out, ends)
+            arrays = [_validate.vector_array(value, source.shape, name) for value, name in given]
+        except ValueError:
+            _validate.check_finite(source, "points")  # as always, the points' own error first
+            raise
+        records, points, into_in, into_out = _hermite_records(
+            source, closed, len(given) == 1, validate=False, fill=False
+        )
+        # NB: points and tangents are copied into the records and checked in one blocked
+        # pass (:func:`_validate.copy_checked`).
+        copies = [(points, source, "points")]
+        for target, array, (_, name) in zip((into_in, into_out), arrays, given, strict=False):
+            copies.append((target, array, name))
+        _validate.copy_checked(copies)
         super().__init__(points, closed, records, np.ones(len(points), dtype=bool))
 
 

@@ -69,6 +69,64 @@ def test_bad_input_names_the_problem(build, message):
         build()
 
 
+def _long(n: int = 40_000, seed: int = 0) -> np.ndarray:
+    """3D keys, by default more than one block of the copy into key records (2¹⁴ rows)."""
+    return np.random.default_rng(seed).normal(size=(n, 3))
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        # a bad value in a later block of the copy, and the first of several
+        (lambda p, v: sp.NaturalCubicSpline(p), r"points\[20000\]: coordinate 2 is nan"),
+        (lambda p, v: sp.HermiteSpline(p, v), r"points\[20000\]: coordinate 2 is nan"),
+        (
+            lambda p, v: sp.HermiteSpline(p[:20000], v[:20000]),
+            r"tangents\[39\]: coordinate 0 is inf",
+        ),
+        (
+            lambda p, v: sp.HermiteSpline(
+                p[:20000], tangents_in=v[:20000], tangents_out=v[:20000] + p[20000]
+            ),
+            r"tangents_in\[39\]: coordinate 0 is inf",
+        ),
+        (
+            lambda p, v: sp.HermiteSpline(
+                p[:20000], tangents_in=v[40:20040], tangents_out=v[:20000]
+            ),
+            r"tangents_out\[39\]: coordinate 0 is inf",
+        ),
+        # the points' error comes before any error of the other arguments, as it always has
+        (lambda p, v: sp.HermiteSpline(p, v[:5]), r"points\[20000\]: coordinate 2 is nan"),
+        (lambda p, v: sp.HermiteSpline(p, v, ends="clamped"), r"points\[20000\]: coordinate 2"),
+        (lambda p, v: sp.HermiteSpline(p), r"points\[20000\]: coordinate 2 is nan"),
+        (lambda p, v: sp.HermiteSpline(p[:20000], v[:5]), r"tangents: expected shape \(20000, 3\)"),
+    ],
+)
+def test_bad_values_of_long_inputs_name_the_first_one(build, message):
+    points, tangents = _long(), _long(seed=1)
+    points[20000, 2] = points[30000, 0] = np.nan
+    tangents[39, 0] = tangents[25000, 1] = np.inf
+    with pytest.raises(ValueError, match=message):
+        build(points, tangents)
+
+
+@pytest.mark.parametrize("n", [5, 16_384, 16_385, 40_000])
+def test_hermite_records_hold_the_inputs_whatever_their_layout(n):
+    points, tangents = _long(n), _long(n, seed=1)
+    reference = sp.HermiteSpline(points, tangents)
+    np.testing.assert_array_equal(reference.points, points)
+    np.testing.assert_array_equal(reference.tangents_in, tangents)
+    np.testing.assert_array_equal(reference.tangents_out, tangents)
+    for given in (np.asfortranarray(tangents), np.repeat(tangents, 2, axis=0)[::2]):
+        curve = sp.HermiteSpline(np.asfortranarray(points), given.tolist() if n == 5 else given)
+        np.testing.assert_array_equal(curve.sample(3), reference.sample(3))
+    split = sp.HermiteSpline(points, tangents_in=tangents, tangents_out=-tangents)
+    np.testing.assert_array_equal(split.tangents_in, tangents)
+    np.testing.assert_array_equal(split.tangents_out, -tangents)
+    np.testing.assert_array_equal(split.points, points)
+
+
 def test_coincident_points_are_fine_for_uniform_catmull_rom():
     curve = sp.CatmullRomSpline([[0, 0], [1, 1], [1, 1], [2, 0]])
     assert np.isfinite(curve.sample(8)).all()
