@@ -186,6 +186,12 @@ def copy_checked(copies: list[tuple[np.ndarray, np.ndarray, str]]) -> None:
     ...
     ValueError: tangents[1]: coordinate 1 is nan (every value must be finite)
     """
+    if len(copies[0][1]) <= _COPY_BLOCK:  # NB: no blocks: on a 100-key curve calls count
+        for target, source, name in copies:
+            if not _all_finite(source):
+                _first_non_finite(source, name)
+            copy_rows(target, source)
+        return
     finite = True
     for start in range(0, len(copies[0][1]), _COPY_BLOCK):
         rows = slice(start, start + _COPY_BLOCK)
@@ -215,8 +221,6 @@ def vector_array(value: ArrayLike, shape: tuple[int, ...], name: str) -> np.ndar
         raise ValueError(f"{name}: expected numbers in a regular array ({error})") from None
     if array.shape != shape:
         raise ValueError(f"{name}: expected shape {shape}, got {array.shape}")
-    if not array.flags.c_contiguous:
-        array = np.ascontiguousarray(array)
     return array
 
 

@@ -335,20 +335,19 @@ class HermiteSpline(_HermiteForm):
         ends: str = "natural",
     ) -> None:
         source = _validate.point_array(points, minimum=3 if closed else 2, finite=False)
-        try:
-            given = _given_tangents(tangents, tangents_in, tangents_out, ends)
-            arrays = [_validate.vector_array(value, source.shape, name) for value, name in given]
-        except ValueError:
-            _validate.check_finite(source, "points")  # as always, the points' own error first
-            raise
         records, points, into_in, into_out = _hermite_records(
-            source, closed, len(given) == 1, validate=False, fill=False
+            source, closed, tangents is not None, validate=False, fill=False
         )
         # NB: points and tangents are copied into the records and checked in one blocked
         # pass (:func:`_validate.copy_checked`).
         copies = [(points, source, "points")]
-        for target, array, (_, name) in zip((into_in, into_out), arrays, given, strict=False):
-            copies.append((target, array, name))
+        try:
+            given = _given_tangents(tangents, tangents_in, tangents_out, ends)
+            for target, (value, name) in zip((into_in, into_out), given, strict=False):
+                copies.append((target, _validate.vector_array(value, source.shape, name), name))
+        except ValueError:
+            _validate.check_finite(source, "points")  # as always, the points' own error first
+            raise
         _validate.copy_checked(copies)
         super().__init__(points, closed, records, np.ones(len(points), dtype=bool))
 
