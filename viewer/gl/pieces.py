@@ -46,8 +46,9 @@ _COMPONENTS = (4, 2, 2, 1, 4, 1, 2)
 VERTEX_FLOATS = sum(_COMPONENTS)
 #: A piece is two captured triangles.
 PIECE_BYTES = 6 * VERTEX_FLOATS * 4
-#: Captures stop at this many pieces per batch (385 MB); beyond it runs are drawn directly.
-MAX_PIECES = 1 << 20
+#: Captures stop at this many pieces per batch (201 MB: a 10⁵-key curve takes 54 MB); the
+#: chunks beyond are drawn through the tessellation stages every frame, as before capture.
+MAX_PIECES = 1 << 19
 _DRAW_PIECES = 128
 #: Patches captured (and invalidated) together: a moved key re-tessellates this many.
 CHUNK_PATCHES = 256
