@@ -254,3 +254,13 @@ def test_runs_no_longer_drawn_are_forgotten_and_their_space_reused(renderer):
         used.append(pieces.used)
     # Pieces of scenes gone are reclaimed once they outnumber half the buffer (+ 4096).
     assert max(used) <= 2 * (2999 + 4096) + 2999 and min(used[3:]) < max(used), used
+
+
+def test_without_a_gl_library_to_call_runs_are_drawn_directly(renderer, monkeypatch):
+    """Where neither libOpenGL.so.0 nor libGL.so.1 loads, nothing is captured and the
+    pictures are the same."""
+    monkeypatch.setattr(pieces_module, "_gl", False)
+    scene = page(30)
+    first, second, third = pictures(renderer, scene)
+    assert renderer.batch.pieces.captures == 0
+    assert np.array_equal(second, first) and np.array_equal(third, first)

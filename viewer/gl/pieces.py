@@ -62,15 +62,11 @@ _gl: Any = None
 
 
 def gl_library() -> Any:
-    """The GL library, for the calls moderngl does not make (loaded once).
-
-    Raises
-    ------
-    RuntimeError
-        No GL library to load (it names the ones tried).
-    """
+    """The GL library, for the calls moderngl does not make (loaded once); None where
+    there is none to load, and then nothing is captured: runs are drawn directly."""
     global _gl
     if _gl is None:
+        _gl = False
         for name in ("libOpenGL.so.0", "libGL.so.1"):
             try:
                 library = ctypes.CDLL(name)
@@ -88,10 +84,7 @@ def gl_library() -> Any:
                                                   ctypes.c_void_p, ctypes.c_int]
             _gl = library
             break
-        else:
-            raise RuntimeError("transform feedback: no GL library to call (tried "
-                               "libOpenGL.so.0 and libGL.so.1)")
-    return _gl
+    return _gl or None
 
 
 class _RunTable:
@@ -206,6 +199,8 @@ class PieceBuffer:
             valid[:] = False
             table = self._tables[key] = _RunTable(len(starts))
             table.seen[:] = chunk_stamps
+        if gl_library() is None:
+            stable[:] = False
         for chunk in np.flatnonzero(stable):
             if self.used >= MAX_PIECES:
                 break
@@ -223,8 +218,8 @@ class PieceBuffer:
                 direct(start, int(starts[group[-1]] + sizes[group[-1]]) - start)
 
     def _compact(self) -> None:
-        """Drop every capture (a third of the buffer or more was superseded pieces):
-        chunks are captured again as they are drawn unchanged."""
+        """Drop every capture (superseded pieces outnumber half of those written): chunks
+        are captured again as they are drawn unchanged."""
         self._tables.clear()
         self.used = 0
 
@@ -313,13 +308,6 @@ class PieceBuffer:
         if vao is None:
             vao = self._vaos[program.glo] = self.ctx.vertex_array(program, [])
         return vao
-
-    def read(self, first: int, count: int) -> np.ndarray:
-        """Captured pieces as float32 ``(count, 6, 16)``: per vertex, :data:`CAPTURED`
-        (for tests)."""
-        assert self.buffer is not None
-        data = self.buffer.read(size=count * PIECE_BYTES, offset=first * PIECE_BYTES)
-        return np.frombuffer(data, dtype=np.float32).reshape(count, 6, VERTEX_FLOATS)
 
     def release(self) -> None:
         """Free the GL objects (idempotent)."""
