@@ -292,10 +292,13 @@ class CurvePipeline:
         fixed_level: int | None = None,
         uniforms: Mapping[str, Any] | None = None,
     ) -> None:
-        """Draw one stroke run of a batch: every patch of its curves, one draw call.
+        """Draw one stroke run of a batch: every patch of its curves.
 
         Each curve's colour, width and dashes come from its record; ``mvp`` is the view's
-        scene → clip matrix (float64), folded with each curve's origin by the batch.
+        scene → clip matrix (float64), folded with each curve's origin by the batch. Chunks
+        of the run drawn unchanged before come from their captured quads, the others
+        through the tessellation stages (:class:`viewer.gl.pieces.PieceBuffer`): the same
+        pixels either way, at most one draw call of each kind.
 
         Examples
         --------
