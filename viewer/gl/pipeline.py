@@ -298,7 +298,8 @@ class CurvePipeline:
         scene → clip matrix (float64), folded with each curve's origin by the batch. Chunks
         of the run drawn unchanged before come from their captured quads, the others
         through the tessellation stages (:class:`viewer.gl.pieces.PieceBuffer`): the same
-        pixels either way, at most one draw call of each kind.
+        pixels either way; one call draws the captured chunks, one the changed ones per
+        stretch of consecutive chunks.
 
         Examples
         --------
