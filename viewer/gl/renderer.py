@@ -159,7 +159,7 @@ class Renderer:
         mvp = view_projection(scene.camera, (width, height))
         layers = self._scene_layers(scene, (width, height), mvp, curves, changed)
         # The first stroke is drawn over nothing but the background (StrokeCompositor's
-        # one-pass strokes): a whole-view resolve pass less, 1.4 ms at 800×600.
+        # one-pass strokes): a whole-view resolve pass less, about 1.2 ms at 800×600.
         self._over = self._background
         try:
             self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
