@@ -1,7 +1,7 @@
-// stroke_quad.glsl: the screen-space quad that covers one line piece's capsule, shared by
-// line.geom (CPU polylines: one geometry invocation per piece) and piece.vert (GPU curve
-// pieces captured from the tessellation stage: one instance per piece, one vertex per
-// corner), so both draw the same pixels.
+// stroke_quad.glsl: the screen-space quad that covers one line piece's capsule, for
+// line.geom (both its programs: CPU polylines, and GPU curves, whose quads
+// viewer/gl/pieces.py captures and quad.vert redraws). Its rules in one place: the CPU's
+// scissor boxes (viewer/gl/renderer.py, _pixel_bounds) assume the reach given here.
 //
 // Inputs:   the piece's ends in CLIP space, the distance along the polyline at each end
 //           (px; 0 where dashes are not used), the line width (px)
