@@ -11,7 +11,9 @@ two passes so that a translucent stroke is blended once per pixel: the first pas
 only the largest coverage per pixel in the destination alpha (``MAX`` blending), the
 second composites the stroke colour with that coverage and resets alpha to 0. The
 framebuffer's alpha channel is therefore scratch space and must be 0 when a stroke
-starts: clear it with alpha 0 and read back RGB only.
+starts: clear it with alpha 0 and read back RGB only. A stroke known to lie over nothing
+but the cleared background is painted in one pass instead (``stroke(..., over=)``,
+:func:`direct_blend_equation`).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ def aa_margin_px(ctx: moderngl.Context) -> float:
     rasterizer's snapping) where fragments are shaded at pixel centres, and 0.5 px where
     the framebuffer is multisampled (a pixel whose centre lies outside the quad may still
     cover samples, which then take the centre's coverage). An unknown framebuffer gets the
-    wide one. Thinner quads are fewer fragments: a tenth off a 2D frame of 1000 curves.
+    wide one. Thinner quads are fewer fragments: 8–22 % off a 2D frame (measured A/B).
 
     Examples
     --------
