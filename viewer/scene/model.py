@@ -696,9 +696,9 @@ class Scene:
             },
         }
 
-    def validate(self) -> None:
-        """Raise :class:`SceneError` (source ``"<scene>"``) if this scene could not be loaded
-        back from its own file.
+    def validate(self, source: str = "<scene>") -> None:
+        """Raise :class:`SceneError` (naming ``source``: the file the scene was made from,
+        ``"<scene>"`` by default) if this scene could not be loaded back from its own file.
 
         Examples
         --------
@@ -708,7 +708,7 @@ class Scene:
         ...     print(error)
         <scene>: curves[0].width: expected a number > 0, got -1.0
         """
-        Scene.from_dict(self._file_dict(arrays=True), "<scene>")
+        Scene.from_dict(self._file_dict(arrays=True), source)
 
     def dumps(self) -> str:
         """The scene as JSON text: indented, one point per line, floats exact (``repr``).

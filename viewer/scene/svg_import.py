@@ -159,10 +159,7 @@ def scene_from_svg(
         else Overlays(control_points=False, control_graph=False),
         curves=curves,
     )
-    try:
-        scene.validate()
-    except SceneError as error:
-        raise SceneError(source, error.place, error.problem) from None
+    scene.validate(source)
     return scene
 
 
