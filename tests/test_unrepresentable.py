@@ -132,3 +132,22 @@ def test_the_quick_bound_and_the_full_check_agree_near_the_limit(offset):
                      + offset)
     with pytest.raises(PictureError, match=r"^curves\[0\]\.points\[3\]: 1.2e\+36 units"):
         check_representable([spread], view)
+
+
+def test_a_large_scene_with_one_curve_edited_per_frame_checks_only_that_curve(monkeypatch):
+    """3000 curves (more than the cache's floor of 1024), one new curve object a frame."""
+    import viewer.layers as layers
+    from splines import CatmullRomSpline
+    from viewer.layers import CheckedCurves
+
+    checked_counts: list[int] = []
+    real = layers._check_representable
+    monkeypatch.setattr(layers, "_check_representable", lambda curves, view, numbers: (
+        checked_counts.append(len(numbers)), real(curves, view, numbers))[1])
+    view = View(np.eye(4), (100, 100), False)
+    curves = [CatmullRomSpline([[0, 0], [1, 1], [2, float(i)]]) for i in range(3000)]
+    checked = CheckedCurves()
+    for frame in range(8):
+        curves[7] = CatmullRomSpline([[0, 0], [1, 1], [2, float(frame)]])
+        check_representable(curves, view, checked=checked)
+    assert checked_counts == [3000] + [1] * 7

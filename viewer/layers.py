@@ -369,13 +369,14 @@ class CheckedCurves:
         if key != self._view:
             self._view, self._curves = key, {}
         held = self._curves
+        if len(held) > 2 * max(len(curves), 1024):
+            # Mostly curves no longer drawn (each edit makes a new curve object): keep
+            # this frame's, now and then rather than every frame.
+            held = self._curves = {id(c): c for c in curves if held.get(id(c)) is c}
         return [i for i, curve in enumerate(curves) if held.get(id(curve)) is not curve]
 
     def add(self, curves: Sequence[Any]) -> None:
-        """Remember ``curves`` as accepted (forgetting curves no longer drawn when the
-        number held grows past twice what a frame draws)."""
-        if len(self._curves) > 2 * max(len(curves), 1024):
-            self._curves = {}
+        """Remember ``curves`` as accepted."""
         self._curves.update((id(curve), curve) for curve in curves)
 
 
