@@ -345,8 +345,8 @@ class CurveBatch:
         self.patch_stamps[patches] = self._stamp
 
     def _curve_patches(self, index: int) -> slice:
-        slot = self._slots[index]
-        return slice(slot.patch_start, slot.patch_start + slot.segments)
+        start, count = self.slot(index)
+        return slice(start, start + count)
 
     def _update_in_place(self, index: int, curve: Any) -> int:
         """Rewrite the changed key records of a curve whose layout is unchanged."""
