@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from importlib import resources
 from importlib.abc import Traversable
 from pathlib import Path
+from typing import Any
 
 import moderngl
 
@@ -43,6 +44,7 @@ __all__ = [
     "load_shader",
     "build_program",
     "map_error_log",
+    "set_uniforms",
 ]
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
@@ -370,3 +372,20 @@ def build_program(
             if part is not None:
                 messages.append(f"{source.name}:\n{map_error_log(part.strip(), source)}")
         raise ShaderCompileError("GLSL compile failed in " + "\n".join(messages)) from None
+
+
+def set_uniforms(program: moderngl.Program, values: Mapping[str, Any]) -> None:
+    """Set the uniforms ``program`` has among ``values``; the linker drops unused ones,
+    which is no error.
+
+    NB: ``name in program`` walks every member (moderngl's Program has no
+    ``__contains__``); ``get`` is one dict lookup, and this runs for every stroke drawn.
+
+    Examples
+    --------
+    >>> set_uniforms(program, {"viewport_size": (800.0, 600.0), "unused": 1})  # doctest: +SKIP
+    """
+    for name, value in values.items():
+        member = program.get(name, None)
+        if member is not None:
+            member.value = value

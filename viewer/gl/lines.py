@@ -25,7 +25,7 @@ import moderngl
 import numpy as np
 
 from viewer.camera import fold_origin, gl_matrix, local_origin, project_to_pixels
-from viewer.gl.glsl import build_program
+from viewer.gl.glsl import build_program, set_uniforms
 
 __all__ = [
     "LineRenderer",
@@ -376,8 +376,7 @@ class LineRenderer:
     def set_uniform(self, name: str, value: Any) -> None:
         """Set a line-stage uniform (``depth_fade``, ``depth_offset``) where the linker
         kept it."""
-        if name in self.program:
-            self.program[name].value = value
+        set_uniforms(self.program, {name: value})
 
     def polyline(
         self,

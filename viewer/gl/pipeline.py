@@ -51,7 +51,7 @@ from viewer.gl.batch import (
 )
 from viewer.gl.context import max_tess_gen_level
 from viewer.gl.defines import spline_defines
-from viewer.gl.glsl import build_program
+from viewer.gl.glsl import build_program, set_uniforms
 from viewer.gl.pieces import CAPTURED, PieceBuffer
 
 __all__ = [
@@ -153,13 +153,6 @@ def _rgba(color: Sequence[float]) -> tuple[float, float, float, float]:
     return values  # type: ignore[return-value]
 
 
-def _set_uniforms(program: moderngl.Program, values: Mapping[str, Any]) -> None:
-    """Set the uniforms a program has; the linker drops unused ones, which is no error."""
-    for name, value in values.items():
-        if name in program:
-            program[name].value = value
-
-
 class CurvePipeline:
     """Draws ``splines`` curves through the tessellation shaders; reads back what they computed.
 
@@ -226,7 +219,7 @@ class CurvePipeline:
                     tess_evaluation="curve.tese", geometry=geometry, fragment=fragment,
                     defines=defines, varyings=CAPTURED if name == "capture" else (),
                 )
-                _set_uniforms(program, {"curve_records": _RECORDS_UNIT})
+                set_uniforms(program, {"curve_records": _RECORDS_UNIT})
             self._programs[name] = program
         return program
 
@@ -260,7 +253,7 @@ class CurvePipeline:
         chunk = chunk or self.batch_patches
         for offset in range(0, patches, chunk):
             count = min(chunk, patches - offset)
-            _set_uniforms(program, {"patch_base": offset})
+            set_uniforms(program, {"patch_base": offset})
             vao.render(moderngl.PATCHES, vertices=4 * count, first=4 * (first_patch + offset))
 
     def _check_level(self, fixed_level: int | None) -> int:
@@ -332,7 +325,7 @@ class CurvePipeline:
         capture, quads = self._program("capture"), self._program("quads")
         direct = self._program("draw")
         for program in (capture, quads, direct):
-            _set_uniforms(program, values)
+            set_uniforms(program, values)
         batch.records.use(_RECORDS_UNIT)
         self.ctx.patch_vertices = 4
         batch.pieces.draw_run(
@@ -416,7 +409,7 @@ class CurvePipeline:
         framebuffer = self.ctx.framebuffer(color_attachments=[target])
         try:
             gpu_curve.set_view(mvp)
-            _set_uniforms(program, {
+            set_uniforms(program, {
                 "viewport_size": tuple(float(v) for v in viewport),
                 "tolerance_px": float(tolerance_px),
                 "fixed_level": fixed_level,

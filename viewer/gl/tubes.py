@@ -31,7 +31,7 @@ import numpy as np
 
 from viewer.gl.batch import CurveBatch
 from viewer.gl.defines import spline_defines
-from viewer.gl.glsl import build_program
+from viewer.gl.glsl import build_program, set_uniforms
 
 __all__ = ["TubeRenderer", "SIDES"]
 
@@ -63,8 +63,7 @@ class TubeRenderer:
             defines=defines)
 
     def _set(self, name: str, value: Any) -> None:
-        if name in self.program:
-            self.program[name].value = value
+        set_uniforms(self.program, {name: value})
 
     def draw(
         self,
