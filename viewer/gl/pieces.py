@@ -25,7 +25,8 @@ Example
 -------
 >>> pieces = PieceBuffer(ctx)                                          # doctest: +SKIP
 >>> pieces.draw_run((0, 12), batch.patch_stamps, settings, capture=(program, vao),
-...                 quads=quad_program, direct=draw_directly)          # doctest: +SKIP
+...                 quads=quad_program, direct=(draw_program, draw_directly),
+...                 prepare=set_its_uniforms)                          # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -163,16 +164,18 @@ class PieceBuffer:
         *,
         capture: tuple[moderngl.Program, moderngl.VertexArray],
         quads: moderngl.Program,
-        direct: Callable[[int, int], None],
+        direct: tuple[moderngl.Program, Callable[[int, int], None]],
+        prepare: Callable[[moderngl.Program], None],
     ) -> None:
         """Draw the patches ``(first, count)`` of a run: chunks captured and unchanged from
         their quads, chunks unchanged since the frame before captured now, the others by
-        ``direct(first, count)`` (the tessellation stages).
+        ``direct = (program, draw)``, ``draw(first, count)`` (the tessellation stages).
 
         ``stamps`` are the batch's patch stamps; ``settings`` everything else the quads
         depend on (viewport, tolerance, line-stage uniforms). ``capture`` is the capturing
-        program (uniforms and textures set, ``patch_vertices`` 4) with its indexed patch
-        vertex array; ``quads`` the program that redraws them (its uniforms set).
+        program (textures set, ``patch_vertices`` 4) with its indexed patch vertex array;
+        ``quads`` the program that redraws them. ``prepare(program)`` sets a program's
+        uniforms; it is called for the programs this run uses, before they are.
 
         NB: the chunks' pieces are drawn in another order than the tessellation's; the
         stroke passes blend with MAX, MIN or a depth test, where order does not matter.
@@ -201,6 +204,8 @@ class PieceBuffer:
             table.seen[:] = chunk_stamps
         if gl_library() is None:
             stable[:] = False
+        if stable.any():
+            prepare(capture[0])
         for chunk in np.flatnonzero(stable):
             if self.used >= MAX_PIECES:
                 break
@@ -208,14 +213,17 @@ class PieceBuffer:
                 *capture, int(starts[chunk]), int(sizes[chunk]))
             table.captured[chunk] = chunk_stamps[chunk]
             valid[chunk] = True
-        self._draw_pieces(quads, table.first[valid], table.count[valid])
+        if valid.any():
+            prepare(quads)
+            self._draw_pieces(quads, table.first[valid], table.count[valid])
         # The rest through the tessellation stages, consecutive chunks in one draw.
         rest = np.flatnonzero(~valid)
         if rest.size:
+            prepare(direct[0])
             breaks = np.flatnonzero(np.diff(rest) > 1) + 1
             for group in np.split(rest, breaks):
                 start = int(starts[group[0]])
-                direct(start, int(starts[group[-1]] + sizes[group[-1]]) - start)
+                direct[1](start, int(starts[group[-1]] + sizes[group[-1]]) - start)
 
     def _compact(self) -> None:
         """Drop every capture (superseded pieces outnumber half of those written): chunks

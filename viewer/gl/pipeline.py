@@ -324,14 +324,14 @@ class CurvePipeline:
         self.prepare(batch)
         capture, quads = self._program("capture"), self._program("quads")
         direct = self._program("draw")
-        for program in (capture, quads, direct):
-            set_uniforms(program, values)
         batch.records.use(_RECORDS_UNIT)
         self.ctx.patch_vertices = 4
         batch.pieces.draw_run(
             (run.first_patch, run.patches), batch.patch_stamps, settings,
             capture=(capture, batch.vertex_array(capture)), quads=quads,
-            direct=lambda first, count: self._render_patches(direct, batch, first, count))
+            direct=(direct, lambda first, count: self._render_patches(direct, batch, first,
+                                                                       count)),
+            prepare=lambda program: set_uniforms(program, values))
 
     def draw(
         self,
