@@ -220,3 +220,39 @@ def test_the_renderer_boxes_hold_every_pixel_of_their_strokes(gl_ctx, monkeypatc
             renderer.release()
     differ = np.any(pictures[0] != pictures[1], axis=-1)
     assert not differ.any(), f"{int(differ.sum())} pixels differ with scissored resolves"
+
+
+@pytest.mark.parametrize("mode", ["2d", "3d"])
+def test_curve_runs_of_many_colours_resolve_in_their_boxes_bit_for_bit(gl_ctx, monkeypatch,
+                                                                       mode):
+    """Each colour is a stroke of its own with its own resolve, scissored to the box of its
+    curves' Bezier points: the picture is the one with whole-view resolves."""
+    from viewer.gl.renderer import Renderer
+    from viewer.scene import Camera, CurveSpec, Overlays, Scene
+
+    rng = np.random.default_rng(11)
+    kinds = ["natural", "catmull-rom", "b-spline", "kochanek-bartels", "cardinal"]
+    curves = []
+    for i in range(25):
+        keys = rng.uniform([5, 5], [55, 45], size=(6, 2)) + [30.0 * (i % 5), 22.0 * (i // 5)]
+        if mode == "3d":
+            keys = np.c_[keys - [80, 60], rng.uniform(-20, 20, 6)] / 20.0
+        curves.append(CurveSpec(kinds[i % 5], keys, width=1.0 + (i % 4) * 1.5,
+                                color="#%06x" % int(rng.integers(0, 1 << 24))))
+    camera = (Camera(mode="2d", bounds=(0.0, 0.0, 160.0, 120.0)) if mode == "2d" else
+              Camera(mode="3d", eye=(0.0, -6.0, 5.0), target=(0.0, 0.0, 0.0),
+                     up=(0.0, 0.0, 1.0), fov=40.0))
+    scene = Scene(size=SIZE, camera=camera, curves=curves,
+                  overlays=Overlays(control_points=False, control_graph=False))
+    pictures = []
+    for boxed in (True, False):
+        if not boxed:
+            monkeypatch.setattr(Renderer, "_curve_bounds", lambda self, *args: None)
+        renderer = Renderer(gl_ctx)
+        try:
+            pictures.append(np.asarray(renderer.render_image(scene)))
+        finally:
+            renderer.release()
+    differ = np.any(pictures[0] != pictures[1], axis=-1)
+    assert not differ.any(), f"{int(differ.sum())} pixels differ with scissored resolves"
+    assert (np.abs(pictures[0].astype(int) - 255).max(axis=-1) > 64).sum() > 500

@@ -107,6 +107,9 @@ class Renderer:
         # The curve objects found drawable under the last view: a window's frame checks
         # only the curves its edits made.
         self._checked = CheckedCurves()
+        # id(curve) -> (curve, low, high): the box of its Bezier points, for scissoring
+        # its stroke's resolve pass.
+        self._bezier_boxes: dict[int, tuple[Any, np.ndarray, np.ndarray]] = {}
         self._layers: list[Layer] = []
         # NB: made now, not on first use, so that a window's GL objects stay the same in
         # number whatever its scene shows; halos and tubes draw from self.batch.
@@ -342,6 +345,7 @@ class Renderer:
         else:
             runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
                     for i, p in enumerate(primitives) if not p.tube > 0]
+        halo = primitives[0].halo_of is not None
         for run in runs:
             def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
                 passed = {"min_coverage": m, **uniforms}
@@ -349,9 +353,34 @@ class Renderer:
                     passed["composite_over"] = composite_over
                 self.pipeline.draw_run(batch, run, mvp=mvp, viewport=viewport,
                                        tolerance_px=tolerance, uniforms=passed)
-            stroke(run.color, draw, depth_test=depth)
 
-    def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True) -> None:
+            def bounds(run: StrokeRun = run) -> tuple[int, int, int, int] | None:
+                # NB: halos are wider than their records say; they resolve the whole view.
+                return None if halo else self._curve_bounds(
+                    primitives[run.first_curve:run.first_curve + run.curves], mvp, viewport)
+            stroke(run.color, draw, depth_test=depth, bounds=bounds)
+
+    def _curve_bounds(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
+                      viewport: tuple[int, int]) -> tuple[int, int, int, int] | None:
+        """The window pixels a run of GPU curves can cover (:func:`_pixel_bounds`): the
+        box of their Bezier points, which holds each curve and its tessellation."""
+        boxes = self._bezier_boxes
+        if len(boxes) > 2 * max(len(primitives), 1024):
+            boxes.clear()      # mostly curves no longer drawn
+        corners = []
+        for p in primitives:
+            held = boxes.get(id(p.curve))
+            if held is None or held[0] is not p.curve:
+                points = np.asarray(p.curve.to_bezier(), dtype=np.float64)
+                points = points.reshape(-1, points.shape[-1])
+                held = boxes[id(p.curve)] = (p.curve, points.min(axis=0), points.max(axis=0))
+            corners.append(np.stack(held[1:]))
+        reach = max(0.5 * p.style.width for p in primitives)
+        return _box_around(_box_corners(np.concatenate(_same_dims(corners))), reach, mvp,
+                           viewport)
+
+    def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True,
+                    bounds: Any = None) -> None:
         """The halos' one pass: depth where they cover half a pixel or more, no colour.
 
         NB: drawn before the curves, a halo needs only its depth to cut the farther strokes
@@ -453,9 +482,31 @@ def _pixel_bounds(group: Sequence[Any], mvp: np.ndarray, viewport: tuple[int, in
     points = [np.asarray(q, dtype=np.float64) for q in points if len(q)]
     if not points:
         return None
-    if len({q.shape[1] for q in points}) > 1:
-        points = [np.c_[q, np.zeros(len(q))] if q.shape[1] == 2 else q for q in points]
-    pixels, clip_w = project_to_pixels(np.concatenate(points), mvp, viewport)
+    return _box_around(np.concatenate(_same_dims(points)), reach, mvp, viewport)
+
+
+def _same_dims(arrays: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """2D and 3D points together: the 2D ones get z = 0."""
+    if len({a.shape[1] for a in arrays}) > 1:
+        return [np.c_[a, np.zeros(len(a))] if a.shape[1] == 2 else a for a in arrays]
+    return list(arrays)
+
+
+def _box_corners(lows_highs: np.ndarray) -> np.ndarray:
+    """The corners of boxes given as rows low, high, low, high, ... ((2k, dim) -> (k 2^dim,
+    dim)): under a projection the corners bound what is inside (all in front of the eye)."""
+    boxes = lows_highs.reshape(-1, 2, lows_highs.shape[1])
+    dim = boxes.shape[2]
+    pick = (np.arange(2 ** dim)[:, None] >> np.arange(dim)) & 1      # (2^dim, dim) 0/1
+    return boxes[:, pick, np.arange(dim)].reshape(-1, dim)
+
+
+def _box_around(points: np.ndarray, reach: float, mvp: np.ndarray,
+                viewport: tuple[int, int]) -> tuple[int, int, int, int] | None:
+    """The window pixels within ``reach`` px (plus the ramp, the quads' margin and a pixel
+    for rounding) of ``points``' projections; None if a point is behind the eye or the box
+    is the whole viewport."""
+    pixels, clip_w = project_to_pixels(points, mvp, viewport)
     if not ((clip_w > 0).all() and np.isfinite(pixels).all()):
         return None
     # NB: the ramp's 0.5 px and the quads' margin, and a pixel more for rounding.
