@@ -24,9 +24,9 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
   (``curve.sample(16)``), ``set_data`` and ``canvas.draw()``.
 
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
-grid over the view like glyphs on a page ("page"), or spanning the whole view
-("spanning", the stress case: every curve crosses the picture); single curves of 10³,
-10⁴ and 10⁵ keys (3 px).
+grid over the view like glyphs on a page ("page"; also with a colour per curve), or
+spanning the whole view ("spanning", the stress case: every curve crosses the picture);
+single curves of 10³, 10⁴ and 10⁵ keys (3 px).
 
     .venv/bin/python benchmarks/bench_peers.py [--repeat 7] [--busy]
 
@@ -102,11 +102,12 @@ class Splineview:
         depth = self.ctx.depth_renderbuffer(SIZE)
         self.fbo = self.ctx.framebuffer([color], depth)
 
-    def scene(self, keys: list[np.ndarray], width: float):
+    def scene(self, keys: list[np.ndarray], width: float, colors: list[str] | None = None):
         from viewer.scene import Camera, CurveSpec, Overlays, Scene
 
-        specs = [CurveSpec(kind="catmull-rom", points=k, alpha=0.5, color="#1f77b4",
-                           width=width) for k in keys]
+        colors = colors or ["#1f77b4"] * len(keys)
+        specs = [CurveSpec(kind="catmull-rom", points=k, alpha=0.5, color=c, width=width)
+                 for k, c in zip(keys, colors, strict=True)]
         return Scene(size=SIZE, camera=Camera(mode="2d", bounds=(0, 0, *SIZE)),
                      overlays=Overlays(control_points=False, control_graph=False),
                      curves=specs)
@@ -130,7 +131,8 @@ class Matplotlib:
 
         self.Figure, self.Canvas, self.LineCollection = Figure, FigureCanvasAgg, LineCollection
 
-    def scene(self, samples: list[np.ndarray], width_px: float):
+    def scene(self, samples: list[np.ndarray], width_px: float,
+              colors: list[str] | None = None):
         figure = self.Figure(figsize=(SIZE[0] / 100, SIZE[1] / 100), dpi=100)
         canvas = self.Canvas(figure)
         axes = figure.add_axes((0, 0, 1, 1))
@@ -139,7 +141,7 @@ class Matplotlib:
         axes.set_axis_off()
         # NB: linewidths are in points; at 100 dpi one pixel is 0.72 pt.
         collection = self.LineCollection(samples, linewidths=width_px * 0.72,
-                                         colors="#1f77b4", antialiaseds=True)
+                                         colors=colors or "#1f77b4", antialiaseds=True)
         axes.add_collection(collection)
         canvas.draw()
         return canvas, collection
@@ -169,16 +171,23 @@ def warm_frames(repeat: int, sv: Splineview, mpl: Matplotlib) -> list[str]:
 
     rng = np.random.default_rng(7)
     lines = []
-    cases = [(f"{n} curves × 8 keys, page", page_keys(n, rng, False), 1.0)
+    cases = [(f"{n} curves × 8 keys, page", page_keys(n, rng, False), 1.0, None)
              for n in (100, 1000, 5000)]
-    cases += [(f"{n} curves × 8 keys, spanning", page_keys(n, rng, True), 1.0)
+    # Every curve its own colour: one stroke (and resolve pass) per curve for us. NB: an
+    # rng of its own, so the other scenes stay those measured before this case existed.
+    colour_rng = np.random.default_rng(8)
+    cases += [(f"{n} curves × 8 keys, page, a colour each", page_keys(n, colour_rng, False),
+               1.0, [f"#{int(c):06x}" for c in colour_rng.integers(0, 1 << 24, n)])
+              for n in (100, 1000)]
+    cases += [(f"{n} curves × 8 keys, spanning", page_keys(n, rng, True), 1.0, None)
               for n in (100, 1000, 5000)]
-    cases += [(f"1 curve of {n} keys", long_keys(n), 3.0) for n in (1000, 10_000, 100_000)]
-    for label, keys, width in cases:
-        scene = sv.scene(keys, width)
+    cases += [(f"1 curve of {n} keys", long_keys(n), 3.0, None)
+              for n in (1000, 10_000, 100_000)]
+    for label, keys, width, colors in cases:
+        scene = sv.scene(keys, width, colors)
         curves = [spec.to_curve() for spec in scene.curves]
         sv.frame(scene, curves, changed=None)
-        canvas, _ = mpl.scene([c.sample(16) for c in curves], width)
+        canvas, _ = mpl.scene([c.sample(16) for c in curves], width, colors)
         times = interleaved(repeat, {
             "ours": lambda scene=scene, curves=curves: sv.frame(scene, curves),
             "ours+read": lambda scene=scene, curves=curves: sv.frame(scene, curves, read=True),
