@@ -238,7 +238,7 @@ def test_curve_runs_of_many_colours_resolve_in_their_boxes_bit_for_bit(gl_ctx, m
         if mode == "3d":
             keys = np.c_[keys - [80, 60], rng.uniform(-20, 20, 6)] / 20.0
         curves.append(CurveSpec(kinds[i % 5], keys, width=1.0 + (i % 4) * 1.5,
-                                color="#%06x" % int(rng.integers(0, 1 << 24))))
+                                color=f"#{int(rng.integers(0, 1 << 24)):06x}"))
     camera = (Camera(mode="2d", bounds=(0.0, 0.0, 160.0, 120.0)) if mode == "2d" else
               Camera(mode="3d", eye=(0.0, -6.0, 5.0), target=(0.0, 0.0, 0.0),
                      up=(0.0, 0.0, 1.0), fov=40.0))
@@ -247,7 +247,9 @@ def test_curve_runs_of_many_colours_resolve_in_their_boxes_bit_for_bit(gl_ctx, m
     pictures = []
     for boxed in (True, False):
         if not boxed:
-            monkeypatch.setattr(Renderer, "_curve_bounds", lambda self, *args: None)
+            monkeypatch.setattr(Renderer, "_curve_pixel_boxes",
+                                lambda self, primitives, *args: np.full((len(primitives), 4),
+                                                                        np.nan))
         renderer = Renderer(gl_ctx)
         try:
             pictures.append(np.asarray(renderer.render_image(scene)))

@@ -124,23 +124,28 @@ class PieceBuffer:
         self.capacity = 0          # pieces the buffer holds
         self.buffer: moderngl.Buffer | None = None
         self.used = 0              # pieces written (live or superseded)
+        self.superseded = 0        # of those, pieces no capture points to any more
         self.captures = 0
         self._tables: dict[Hashable, _RunTable] = {}
         self._query = ctx.query(primitives=True)
         self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._bound: dict[int, int] = {}   # vertex array -> the buffer generation it reads
+        self._generation = 0               # buffers made so far
         # NB: made now, so the number of GL objects stays the same whether a frame
         # captures or not (a grown buffer replaces this one).
         self._reserve(1024)
 
     @property
     def live(self) -> int:
-        """Pieces of captures still valid when last drawn."""
-        return int(sum(t.count[t.captured == t.seen].sum() for t in self._tables.values()))
+        """Pieces a capture still points to."""
+        return self.used - self.superseded
 
     def end_frame(self) -> None:
         """Forget the runs no draw asked for since the last call (a new scene, curves
         regrouped into other runs): their pieces become space to reclaim."""
-        self._tables = {key: table for key, table in self._tables.items() if table.drawn}
+        for key in [key for key, table in self._tables.items() if not table.drawn]:
+            table = self._tables.pop(key)
+            self.superseded += int(table.count[table.captured >= 0].sum())
         for table in self._tables.values():
             table.drawn = False
 
@@ -155,6 +160,7 @@ class PieceBuffer:
                 self.ctx.copy_buffer(grown, self.buffer, size=self.used * PIECE_BYTES)
             self.buffer.release()
         self.buffer, self.capacity = grown, capacity
+        self._generation += 1
 
     def draw_run(
         self,
@@ -194,7 +200,7 @@ class PieceBuffer:
         valid = table.captured == chunk_stamps
         stable = ~valid & (table.seen == chunk_stamps)
         table.seen[:] = chunk_stamps
-        if stable.any() and self.used - self.live > self.used // 2 + 4096:
+        if stable.any() and self.superseded > self.used // 2 + 4096:
             # Mostly superseded pieces: start the buffer again, this run's unchanged
             # chunks first (the other runs' are captured again as they are drawn).
             self._compact()
@@ -209,6 +215,8 @@ class PieceBuffer:
         for chunk in np.flatnonzero(stable):
             if self.used >= MAX_PIECES:
                 break
+            if table.captured[chunk] >= 0:
+                self.superseded += int(table.count[chunk])   # its earlier capture
             table.first[chunk], table.count[chunk] = self._capture(
                 *capture, int(starts[chunk]), int(sizes[chunk]))
             table.captured[chunk] = chunk_stamps[chunk]
@@ -229,7 +237,7 @@ class PieceBuffer:
         """Drop every capture (superseded pieces outnumber half of those written): chunks
         are captured again as they are drawn unchanged."""
         self._tables.clear()
-        self.used = 0
+        self.used = self.superseded = 0
 
     def _capture(self, program: moderngl.Program, vao: moderngl.VertexArray, start: int,
                  count: int) -> tuple[int, int]:
@@ -286,12 +294,15 @@ class PieceBuffer:
         if not len(firsts):
             return
         vao = self.vertex_array(program)
-        # NB: rebound every draw: the buffer may have grown since.
-        offset = 0
-        for location, components in enumerate(_COMPONENTS):
-            vao.bind(location, "f", self.buffer, f"{components}f", offset=offset,
-                     stride=VERTEX_FLOATS * 4)
-            offset += 4 * components
+        if self._bound.get(vao.glo) != self._generation:
+            # NB: bound again whenever the buffer was replaced by a bigger one (counted,
+            # not told by its GL name: a name is reused once the old buffer is freed).
+            offset = 0
+            for location, components in enumerate(_COMPONENTS):
+                vao.bind(location, "f", self.buffer, f"{components}f", offset=offset,
+                         stride=VERTEX_FLOATS * 4)
+                offset += 4 * components
+            self._bound[vao.glo] = self._generation
         # NB: as many draws of at most _DRAW_PIECES pieces, in one call. llvmpipe's
         # clipper, once any triangle of a draw crosses the viewport's edge, resets a mark
         # on every vertex of that draw each time its vertex queue fills: one draw of the
@@ -322,8 +333,9 @@ class PieceBuffer:
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()
+        self._bound.clear()
         if self.buffer is not None:
             self.buffer.release()
             self.buffer = None
-        self.capacity = self.used = 0
+        self.capacity = self.used = self.superseded = 0
         self._tables.clear()

@@ -346,6 +346,7 @@ class Renderer:
             runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
                     for i, p in enumerate(primitives) if not p.tube > 0]
         halo = primitives[0].halo_of is not None
+        pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
         for run in runs:
             def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
                 passed = {"min_coverage": m, **uniforms}
@@ -356,28 +357,45 @@ class Renderer:
 
             def bounds(run: StrokeRun = run) -> tuple[int, int, int, int] | None:
                 # NB: halos are wider than their records say; they resolve the whole view.
-                return None if halo else self._curve_bounds(
-                    primitives[run.first_curve:run.first_curve + run.curves], mvp, viewport)
+                if halo:
+                    return None
+                if not pixel_boxes:
+                    pixel_boxes.append(self._curve_pixel_boxes(primitives, mvp, viewport))
+                part = pixel_boxes[0][run.first_curve:run.first_curve + run.curves]
+                if np.isnan(part).any():
+                    return None
+                reach = max(0.5 * p.style.width
+                            for p in primitives[run.first_curve:run.first_curve + run.curves])
+                return _clip_box(part[:, :2].min(axis=0), part[:, 2:].max(axis=0), reach,
+                                 viewport)
             stroke(run.color, draw, depth_test=depth, bounds=bounds)
 
-    def _curve_bounds(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
-                      viewport: tuple[int, int]) -> tuple[int, int, int, int] | None:
-        """The window pixels a run of GPU curves can cover (:func:`_pixel_bounds`): the
-        box of their Bezier points, which holds each curve and its tessellation."""
-        boxes = self._bezier_boxes
-        if len(boxes) > 2 * max(len(primitives), 1024):
-            boxes.clear()      # mostly curves no longer drawn
-        corners = []
+    def _curve_pixel_boxes(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
+                           viewport: tuple[int, int]) -> np.ndarray:
+        """``(n, 4)``: per curve, the window pixels ``(x0, y0, x1, y1)`` of the box of its
+        Bezier points, which holds the curve and its tessellation; NaN where a corner is
+        behind the eye. The boxes in the scene are cached per curve object."""
+        held = self._bezier_boxes
+        if len(held) > 2 * max(len(primitives), 1024):
+            # Mostly curves no longer drawn: keep this frame's.
+            held = self._bezier_boxes = {id(p.curve): held[id(p.curve)] for p in primitives
+                                         if held.get(id(p.curve), (None,))[0] is p.curve}
+        boxes = []
         for p in primitives:
-            held = boxes.get(id(p.curve))
-            if held is None or held[0] is not p.curve:
+            box = held.get(id(p.curve))
+            if box is None or box[0] is not p.curve:
                 points = np.asarray(p.curve.to_bezier(), dtype=np.float64)
                 points = points.reshape(-1, points.shape[-1])
-                held = boxes[id(p.curve)] = (p.curve, points.min(axis=0), points.max(axis=0))
-            corners.append(np.stack(held[1:]))
-        reach = max(0.5 * p.style.width for p in primitives)
-        return _box_around(_box_corners(np.concatenate(_same_dims(corners))), reach, mvp,
-                           viewport)
+                box = held[id(p.curve)] = (p.curve, points.min(axis=0), points.max(axis=0))
+            boxes.append(np.stack(box[1:]))
+        corners = _box_corners(np.concatenate(_same_dims(boxes)))
+        pixels, clip_w = project_to_pixels(corners, mvp, viewport)
+        pixels = pixels.reshape(len(primitives), -1, 2)
+        behind = ~((clip_w > 0) & np.isfinite(pixels).all(axis=-1).ravel()).reshape(
+            len(primitives), -1).all(axis=1)
+        result = np.c_[pixels.min(axis=1), pixels.max(axis=1)]
+        result[behind] = np.nan
+        return result
 
     def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True,
                     bounds: Any = None) -> None:
@@ -503,16 +521,23 @@ def _box_corners(lows_highs: np.ndarray) -> np.ndarray:
 
 def _box_around(points: np.ndarray, reach: float, mvp: np.ndarray,
                 viewport: tuple[int, int]) -> tuple[int, int, int, int] | None:
-    """The window pixels within ``reach`` px (plus the ramp, the quads' margin and a pixel
-    for rounding) of ``points``' projections; None if a point is behind the eye or the box
-    is the whole viewport."""
+    """The window pixels within ``reach`` px of ``points``' projections (:func:`_clip_box`);
+    None if a point is behind the eye."""
     pixels, clip_w = project_to_pixels(points, mvp, viewport)
     if not ((clip_w > 0).all() and np.isfinite(pixels).all()):
         return None
+    return _clip_box(pixels.min(axis=0), pixels.max(axis=0), reach, viewport)
+
+
+def _clip_box(low: np.ndarray, high: np.ndarray, reach: float,
+              viewport: tuple[int, int]) -> tuple[int, int, int, int] | None:
+    """The pixel box ``low .. high`` grown by ``reach`` (plus the ramp, the quads' margin
+    and a pixel for rounding) and clipped to the viewport, as ``(x, y, width, height)``;
+    None when that is the whole viewport."""
     # NB: the ramp's 0.5 px and the quads' margin, and a pixel more for rounding.
     margin = reach + 2.0
-    low = np.maximum(np.floor(pixels.min(axis=0) - margin), 0)
-    high = np.minimum(np.ceil(pixels.max(axis=0) + margin), viewport)
+    low = np.maximum(np.floor(low - margin), 0)
+    high = np.minimum(np.ceil(high + margin), viewport)
     if (high <= low).any():
         return (0, 0, 0, 0)
     if (low <= 0).all() and (high >= viewport).all():
