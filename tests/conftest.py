@@ -93,3 +93,21 @@ def reference_splines():
         return np.asarray(json.loads(completed.stdout))
 
     return run
+
+
+def shared_data_dir() -> Path:
+    """The project's shared real data (``../shared/data`` beside the checkout).
+
+    The teapot, teacup, teaspoon and Gumbo patch models live there and are read from
+    there, never copied into the repository; ``SPLINEVIEW_SHARED_DATA`` names another
+    folder.
+    """
+    return Path(os.environ.get("SPLINEVIEW_SHARED_DATA") or ROOT.parent / "shared" / "data")
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """The shared data folder (see :func:`shared_data_dir`); missing is a failure in CI."""
+    folder = shared_data_dir()
+    require((folder / "teapot.bpt").exists(), f"no shared data (teapot.bpt) in {folder}")
+    return folder
