@@ -23,17 +23,10 @@ from .basis import (
     kochanek_bartels_matrix,
     monomial,
 )
+from .bpt import parse_bpt, read_bpt
+from .construct import circle, extrude, loft, revolve, sweep
 from .curve import Curve
 from .fitting import FIT_KINDS, fit, simplify
-from .registry import REGISTRY, KindInfo, kind_info
-from .surgery import (
-    curvature,
-    curvature_vectors,
-    insert_key,
-    split_bezier,
-    to_bezier_spline,
-    to_hermite,
-)
 from .kinds import (
     KINDS,
     BezierSpline,
@@ -43,6 +36,24 @@ from .kinds import (
     HermiteSpline,
     KochanekBartelsSpline,
     NaturalCubicSpline,
+)
+from .registry import REGISTRY, KindInfo, kind_info
+from .surface import (
+    RationalBezierCurve,
+    Seam,
+    Surface,
+    bezier_operator,
+    bezier_patch_points,
+    patch_set_seams,
+    surface_kinds,
+)
+from .surgery import (
+    curvature,
+    curvature_vectors,
+    insert_key,
+    split_bezier,
+    to_bezier_spline,
+    to_hermite,
 )
 
 __all__ = [
@@ -55,6 +66,20 @@ __all__ = [
     "KindInfo",
     "POWER_TO_BEZIER",
     "BSpline",
+    "RationalBezierCurve",
+    "Seam",
+    "Surface",
+    "bezier_operator",
+    "bezier_patch_points",
+    "circle",
+    "extrude",
+    "loft",
+    "parse_bpt",
+    "patch_set_seams",
+    "read_bpt",
+    "revolve",
+    "surface_kinds",
+    "sweep",
     "BezierSpline",
     "CardinalSpline",
     "CatmullRomSpline",

@@ -79,6 +79,9 @@ class KindInfo:
         The curve passes through its keys.
     ghost_handles : bool
         The editor shows tangent handles for it that convert it to Hermite when dragged.
+    surface : bool
+        It can be a direction of a tensor-product :class:`splines.Surface`: its geometry
+        comes from its keys alone (linearly), so it applies to every row of a net.
     """
 
     name: str
@@ -89,6 +92,7 @@ class KindInfo:
     tangents: str
     interpolating: bool
     ghost_handles: bool
+    surface: bool = True
 
     @property
     def gpu_id(self) -> int:
@@ -103,7 +107,7 @@ REGISTRY: dict[str, KindInfo] = {
         KindInfo("natural", NaturalCubicSpline, ("closed", *_END_FIELDS), _HERMITE_ENDS,
                  "HERMITE", "cpu", True, True),
         KindInfo("hermite", HermiteSpline, ("closed", "tangents", "tangents_in", "tangents_out"),
-                 _HERMITE_ENDS, "HERMITE", "cpu", True, False),
+                 _HERMITE_ENDS, "HERMITE", "cpu", True, False, surface=False),
         KindInfo("cardinal", CardinalSpline, ("closed", *_END_FIELDS, "tension"), _HERMITE_ENDS,
                  "CARDINAL", "keys", True, True),
         KindInfo("catmull-rom", CatmullRomSpline, ("closed", *_END_FIELDS, "alpha"),

@@ -1,0 +1,1004 @@
+"""Bicubic surfaces: the tensor product of two curve kinds, ``P(u, v) = U · M · G · Mᵀ · Vᵀ``.
+
+A surface of kinds ``(kind_u, kind_v)`` over a control net ``(rows, cols, 3)`` is the curve
+kind ``kind_u`` applied down every column (rows run along u) and ``kind_v`` along every row,
+with the same end conditions, phantom keys and parameters as the curves. Every curve kind
+whose geometry comes from its keys is *linear* in them: its exact Bezier form is a fixed
+matrix ``C`` (``(segments, 4, n)``) times the keys. That matrix is read off the curve class
+itself (:func:`bezier_operator`, the curve built once over unit keys and cached), so the
+surface's exact Bezier patches are ``B[i, j] = C_u[i] · net · C_v[j]ᵀ``, two products, and no
+curve rule is written twice.
+
+Rational surfaces (``weights``) run the same products in homogeneous coordinates
+``(w x, w y, w z, w)``: exact circles, spheres and tori (:func:`splines.construct.revolve`).
+
+Patch ``(i, j)`` spans ``[i, i + 1] × [j, j + 1]`` of ``(u, v)``.
+
+Examples
+--------
+>>> import numpy as np
+>>> import splines as sp
+>>> x, y = np.meshgrid(np.arange(4.0), np.arange(5.0), indexing="ij")
+>>> s = sp.Surface("b-spline", np.stack([x, y, x * y / 4], axis=-1))
+>>> s.patches, s.sample(per_patch=4).shape
+((3, 4), (13, 17, 3))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from math import comb
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .basis import BEZIER, monomial
+from .curve import Curve
+from .registry import REGISTRY, kind_info
+
+__all__ = [
+    "RationalBezierCurve",
+    "Seam",
+    "Surface",
+    "bezier_operator",
+    "bezier_patch_points",
+    "patch_set_seams",
+]
+
+#: Bernstein weights of the cubic Bezier basis in power form: ``U · M_B``.
+_BERNSTEIN = BEZIER
+#: Relative size below which ``|Su × Sv|`` counts as vanished (an edge collapsed to a point).
+_DEGENERATE = 1e-12
+#: Parameter nudges into the patch tried, in turn, where the normal is not defined.
+_NUDGES = (1e-7, 1e-5, 1e-3, 1e-1)
+
+
+# -- the curve kinds as linear operators ------------------------------------------------------
+
+
+def surface_kinds() -> tuple[str, ...]:
+    """Kind names that can be a surface direction (registry field ``surface``).
+
+    Examples
+    --------
+    >>> surface_kinds()
+    ('natural', 'cardinal', 'catmull-rom', 'kochanek-bartels', 'bezier', 'b-spline')
+    """
+    return tuple(name for name, info in REGISTRY.items() if info.surface)
+
+
+def _freeze(value):
+    if isinstance(value, np.ndarray):
+        return ("array", value.shape, tuple(value.reshape(-1).tolist()))
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    return value
+
+
+@lru_cache(maxsize=256)
+def _operator_cached(kind: str, count: int, closed: bool, frozen: tuple) -> np.ndarray:
+    cls = kind_info(kind).cls
+    params = {
+        name: (
+            np.asarray(value[2]).reshape(value[1])
+            if isinstance(value, tuple) and value and value[0] == "array"
+            else value
+        )
+        for name, value in frozen
+    }
+    identity = np.eye(count)
+    columns = []
+    # NB: the curve classes take 2D or 3D keys, so the unit keys go three coordinates at a
+    # time; the result is cached per (kind, count, closed, parameters), made once per shape.
+    for start in range(0, count, 3):
+        chunk = identity[:, start : start + 3]
+        if chunk.shape[1] == 1:
+            chunk = np.hstack([chunk, np.zeros((count, 1))])
+        curve = cls(chunk, closed=closed, **params)
+        columns.append(curve.to_bezier()[..., : min(3, count - start)])
+    operator = np.concatenate(columns, axis=-1)  # (segments, 4, count)
+    operator.setflags(write=False)
+    return operator
+
+
+def bezier_operator(kind: str, count: int, closed: bool = False, **params) -> np.ndarray:
+    """The matrix ``C`` (``(segments, 4, count)``) with ``curve.to_bezier() == C @ keys``.
+
+    For every kind whose geometry comes from its keys (registry field ``surface``) the
+    Bezier control points are linear in the keys; ``C`` is read off the curve class over
+    unit keys, so it carries the kind's own end conditions and phantom keys exactly.
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> keys = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0]])
+    >>> C = bezier_operator("catmull-rom", 4)
+    >>> np.allclose(C @ keys, sp.CatmullRomSpline(keys).to_bezier())
+    True
+    """
+    info = kind_info(kind)
+    if not info.surface:
+        raise ValueError(
+            f"kind: {kind!r} cannot be a surface direction (its geometry does not come from "
+            f"its keys); surfaces take {', '.join(surface_kinds())}"
+        )
+    if kind == "catmull-rom" and float(params.get("alpha", 0.0)) != 0.0:
+        raise ValueError(
+            "alpha: surfaces take uniform Catmull-Rom (alpha = 0) only: a non-uniform knot "
+            "spacing is each curve's own, and a tensor product needs one per direction"
+        )
+    if params.get("ends", "natural") == "clamped":
+        raise ValueError(
+            'ends: "clamped" is not offered on surfaces (it would need a tangent per row); '
+            'use "natural" or closed'
+        )
+    frozen = tuple(sorted((name, _freeze(value)) for name, value in params.items()))
+    return _operator_cached(kind, int(count), bool(closed), frozen)
+
+
+# -- validation -------------------------------------------------------------------------------
+
+
+def _kind_pair(kind) -> tuple[str, str]:
+    if isinstance(kind, str):
+        pair = (kind, kind)
+    else:
+        try:
+            pair = tuple(kind)
+        except TypeError:
+            raise ValueError(
+                f"kind: expected a kind name or a pair of them, got {kind!r}"
+            ) from None
+        if len(pair) != 2 or not all(isinstance(k, str) for k in pair):
+            raise ValueError(f"kind: expected a kind name or a pair (kind_u, kind_v), got {kind!r}")
+    for direction, name in zip("uv", pair, strict=True):
+        info = REGISTRY.get(name)
+        if info is None or not info.surface:
+            raise ValueError(
+                f"kind ({direction}): {name!r} is not a surface kind; expected one of "
+                f"{', '.join(surface_kinds())}"
+            )
+    return pair  # type: ignore[return-value]
+
+
+def _bool_pair(value, name: str) -> tuple[bool, bool]:
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value), bool(value)
+    try:
+        pair = tuple(value)
+    except TypeError:
+        raise ValueError(f"{name}: expected a pair of booleans (u, v), got {value!r}") from None
+    if len(pair) != 2 or not all(isinstance(b, (bool, np.bool_)) for b in pair):
+        raise ValueError(f"{name}: expected a pair of booleans (u, v), got {value!r}")
+    return bool(pair[0]), bool(pair[1])
+
+
+def _net_array(net: ArrayLike, name: str = "net") -> np.ndarray:
+    try:
+        array = np.array(net, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ValueError(
+            f"{name}: expected a regular (rows, cols, 3) array of numbers ({error})"
+        ) from None
+    if array.ndim != 3 or array.shape[2] != 3:
+        raise ValueError(f"{name}: expected shape (rows, cols, 3), got {array.shape}")
+    bad = np.argwhere(~np.isfinite(array))
+    if bad.size:
+        i, j, k = (int(x) for x in bad[0])
+        raise ValueError(f"{name}[{i}][{j}]: coordinate {k} is {array[i, j, k]} (must be finite)")
+    return array
+
+
+def _weight_array(weights: ArrayLike, shape: tuple[int, int]) -> np.ndarray:
+    try:
+        array = np.array(weights, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"weights: expected a regular (rows, cols) array ({error})") from None
+    if array.shape != shape:
+        raise ValueError(f"weights: expected shape {shape} (one per net point), got {array.shape}")
+    bad = np.argwhere(~(np.isfinite(array) & (array > 0)))
+    if bad.size:
+        i, j = (int(x) for x in bad[0])
+        raise ValueError(f"weights[{i}][{j}]: is {array[i, j]}; weights must be finite and > 0")
+    return array
+
+
+def _direction_params(kind: str, params: dict) -> dict:
+    fields = kind_info(kind).fields
+    return {name: value for name, value in params.items() if name in fields}
+
+
+def _operator_for(direction: str, kind: str, count: int, closed: bool, params: dict):
+    try:
+        return bezier_operator(kind, count, closed, **_direction_params(kind, params))
+    except ValueError as error:
+        what = "rows" if direction == "u" else "columns"
+        message = str(error).replace("points", what).replace("point", what[:-1])
+        raise ValueError(f"net: {count} {what} along {direction} ({kind}): {message}") from None
+
+
+# -- evaluation helpers -----------------------------------------------------------------------
+
+
+def _project(homogeneous: list[list[np.ndarray]], a: int, b: int) -> list[list[np.ndarray]]:
+    """Euclidean partials ``S^(k,l)`` (k ≤ a, l ≤ b) from homogeneous ones ``A^(k,l)``
+    (each ``(..., 4)``) by the quotient rule (Piegl & Tiller, *The NURBS Book*, eq. 4.20)."""
+    w = [[homogeneous[k][m][..., 3:] for m in range(b + 1)] for k in range(a + 1)]
+    s: list[list[np.ndarray]] = [[None] * (b + 1) for _ in range(a + 1)]  # type: ignore[list-item]
+    for k in range(a + 1):
+        for m in range(b + 1):
+            value = homogeneous[k][m][..., :3].copy()
+            for j in range(1, m + 1):
+                value -= comb(m, j) * w[0][j] * s[k][m - j]
+            for i in range(1, k + 1):
+                value -= comb(k, i) * w[i][0] * s[k - i][m]
+                for j in range(1, m + 1):
+                    value -= comb(k, i) * comb(m, j) * w[i][j] * s[k - i][m - j]
+            s[k][m] = value / w[0][0]
+    return s
+
+
+@dataclass(frozen=True)
+class Seam:
+    """Continuity across one patch edge.
+
+    Attributes
+    ----------
+    direction : {"u", "v"}
+        ``"u"``: the edge ``u = index`` between patches ``(index - 1, j)`` and ``(index, j)``;
+        ``"v"`` likewise in v. For seams between two surfaces of a patch set, ``"set"``.
+    index : int
+        The edge's parameter (``u = index`` or ``v = index``); for a closed direction the
+        wrap seam is ``0``.
+    patches : tuple
+        The two patches it joins: ``((i, j), (i', j'))``, or for a patch set
+        ``((surface, i, j), (surface', i', j'))``.
+    parametric : int
+        Highest k in 0..2 with C^k (−1: the positions differ).
+    geometric : int
+        Highest k in 0..2 with G^k (−1: the positions differ).
+    gap : float
+        Largest distance between the two sides (scene units): G0.
+    angle : float
+        Largest angle between the two sides' normals, degrees: G1.
+    mismatch : float
+        Largest difference of the two sides' second fundamental forms (as ambient
+        tensors, Frobenius norm, 1/units): G2.
+    worst : tuple of float
+        ``(x, y, z)`` on the seam where the worst of the three was found.
+    """
+
+    direction: str
+    index: int
+    patches: tuple
+    parametric: int
+    geometric: int
+    gap: float
+    angle: float
+    mismatch: float
+    worst: tuple[float, float, float]
+
+    def __str__(self) -> str:
+        return f"C{self.parametric}/G{self.geometric}"
+
+
+#: Points per seam where continuity is measured (ends included).
+_SEAM_SAMPLES = 9
+
+
+def _shape_tensor(su, sv, suu, suv, svv, normal):
+    """The second fundamental form as an ambient 3×3 tensor ``J I⁻¹ II I⁻¹ Jᵀ``."""
+    e = np.einsum("...i,...i", su, su)
+    f = np.einsum("...i,...i", su, sv)
+    g = np.einsum("...i,...i", sv, sv)
+    l_ = np.einsum("...i,...i", suu, normal)
+    m_ = np.einsum("...i,...i", suv, normal)
+    n_ = np.einsum("...i,...i", svv, normal)
+    det = e * g - f * f
+    det = np.where(det > 0, det, np.inf)
+    inverse = np.stack([np.stack([g, -f], -1), np.stack([-f, e], -1)], -2) / det[..., None, None]
+    second = np.stack([np.stack([l_, m_], -1), np.stack([m_, n_], -1)], -2)
+    jac = np.stack([su, sv], -1)  # (..., 3, 2)
+    middle = inverse @ second @ inverse
+    return jac @ middle @ np.swapaxes(jac, -1, -2)
+
+
+def _compare_sides(left: dict, right: dict, scale: float, cross=None):
+    """Gap, angle, curvature mismatch and worst point between two sides' samples.
+
+    Each side has ``p, su, sv, suu, suv, svv, n`` at matching seam points. ``cross`` names
+    the cross-seam derivative keys ``(first, second)`` for C1 / C2 (interior seams only).
+    """
+    gap = np.linalg.norm(left["p"] - right["p"], axis=-1)
+    dots = np.abs(np.einsum("...i,...i", left["n"], right["n"]))
+    angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(left["n"], right["n"]), axis=-1), dots))
+    sign = np.sign(np.einsum("...i,...i", left["n"], right["n"]))
+    sign = np.where(sign == 0, 1.0, sign)
+    wl = _shape_tensor(left["su"], left["sv"], left["suu"], left["suv"], left["svv"], left["n"])
+    wr = _shape_tensor(
+        right["su"], right["sv"], right["suu"], right["suv"], right["svv"], right["n"]
+    )
+    mismatch = np.linalg.norm(wl - sign[:, None, None] * wr, axis=(-1, -2))
+    tol = 1e-9 * scale
+    atol = 1e-6  # degrees
+    # NB: curvature in 1/units; relative to the larger of the two and the size's inverse.
+    ctol = 1e-6 * np.maximum(
+        np.maximum(np.linalg.norm(wl, axis=(-1, -2)), np.linalg.norm(wr, axis=(-1, -2))),
+        1.0 / scale,
+    )
+    geometric = -1
+    if gap.max() <= tol:
+        geometric = 0
+        if angle.max() <= atol:
+            geometric = 1
+            if np.all(mismatch <= ctol):
+                geometric = 2
+    parametric = -1
+    if cross is not None and gap.max() <= tol:
+        parametric = 0
+        first, second = cross
+        d1 = np.linalg.norm(left[first] - right[first], axis=-1)
+        if d1.max() <= tol:
+            parametric = 1
+            d2 = np.linalg.norm(left[second] - right[second], axis=-1)
+            if d2.max() <= tol:
+                parametric = 2
+        # NB: as for curves, C^k with regular partials is G^k; the measures' rounding on an
+        # ill-conditioned tangent plane must not report less.
+        geometric = max(geometric, parametric)
+    # The worst point: where the highest failing measure is largest.
+    if geometric < 0:
+        k = int(np.argmax(gap))
+    elif geometric < 1:
+        k = int(np.argmax(angle))
+    else:
+        k = int(np.argmax(mismatch / ctol))
+    worst = tuple(float(x) for x in left["p"][k])
+    return parametric, geometric, float(gap.max()), float(angle.max()), float(mismatch.max()), worst
+
+
+class RationalBezierCurve:
+    """A piecewise cubic rational Bezier curve: points ``(3k+1, 3)`` (``3k`` closed), weights.
+
+    ``P(t) = Σ B_i(u) w_i p_i / Σ B_i(u) w_i`` on segment ``k = floor(t)``. Exact circles
+    (:func:`splines.construct.circle`) and the isocurves of rational surfaces are of this
+    kind; :func:`splines.construct.revolve`, ``sweep`` and ``loft`` take it as a profile.
+
+    Examples
+    --------
+    >>> c = RationalBezierCurve([[1, 0, 0], [1, 1, 0], [0, 1, 0], [-1, 1, 0]], [1, 0.5, 0.5, 1])
+    >>> c.segments, c.evaluate(0.0).tolist()
+    (1, [1.0, 0.0, 0.0])
+    """
+
+    kind = "bezier"
+
+    def __init__(
+        self, points: ArrayLike, weights: ArrayLike | None = None, closed: bool = False
+    ) -> None:
+        from . import _validate
+
+        pts = _validate.points(points, minimum=3 if closed else 4)
+        if pts.shape[1] == 2:
+            pts = np.hstack([pts, np.zeros((len(pts), 1))])
+        n = len(pts)
+        if (n % 3 != 0) if closed else (n % 3 != 1):
+            raise ValueError(
+                f"points: a {'closed ' if closed else ''}Bezier curve needs "
+                f"{'3k' if closed else '3k+1'} control points, got {n}"
+            )
+        w = np.ones(n) if weights is None else np.array(weights, dtype=float).reshape(-1)
+        if w.shape != (n,):
+            raise ValueError(f"weights: expected {n} weights, got shape {np.shape(weights)}")
+        bad = np.flatnonzero(~(np.isfinite(w) & (w > 0)))
+        if bad.size:
+            raise ValueError(f"weights[{bad[0]}]: is {w[bad[0]]}; weights must be finite and > 0")
+        self.points, self.weights, self.closed, self.dim = pts, w, bool(closed), 3
+        self.points.setflags(write=False)
+        self.weights.setflags(write=False)
+
+    @property
+    def segments(self) -> int:
+        return len(self.points) // 3
+
+    @property
+    def rational(self) -> bool:
+        return bool(np.any(self.weights != 1.0))
+
+    def _homogeneous(self) -> np.ndarray:
+        """(segments, 4, 4): each segment's control points as ``(w x, w y, w z, w)``."""
+        n = len(self.points)
+        index = (3 * np.arange(self.segments)[:, None] + np.arange(4)) % n
+        h = np.concatenate([self.points * self.weights[:, None], self.weights[:, None]], 1)
+        return h[index]
+
+    def to_bezier(self) -> np.ndarray:
+        """Euclidean control points per segment, ``(segments, 4, 3)``."""
+        h = self._homogeneous()
+        return h[..., :3] / h[..., 3:]
+
+    def bezier_weights(self) -> np.ndarray:
+        """Weights per segment, ``(segments, 4)``."""
+        return self._homogeneous()[..., 3]
+
+    def evaluate(self, t: ArrayLike, nu: int = 0) -> np.ndarray:
+        """Points (``nu = 0``) or derivatives (``nu`` 1 or 2), ``(len(t), 3)`` (``(3,)`` scalar)."""
+        from . import _validate
+
+        scalar = np.ndim(t) == 0
+        params = _validate.parameters(t, self.segments)
+        k = np.minimum(params.astype(np.intp), self.segments - 1)
+        u = params - k
+        coeffs = np.einsum("ab,kbx->kax", _BERNSTEIN, self._homogeneous())[k]  # (m, 4, 4)
+        rows = [np.einsum("ma,max->mx", monomial(u, d), coeffs) for d in range(nu + 1)]
+        s = _project([rows], 0, nu)[0][nu] if nu else rows[0][:, :3] / rows[0][:, 3:]
+        return s[0] if scalar else s
+
+    __call__ = evaluate
+
+    def sample(self, per_segment: int = 16) -> np.ndarray:
+        """``(segments * per_segment + 1, 3)`` points, ends included."""
+        t = np.linspace(0.0, self.segments, self.segments * per_segment + 1)
+        return self.evaluate(t)
+
+    def __repr__(self) -> str:
+        return f"RationalBezierCurve({len(self.points)} points, closed={self.closed})"
+
+
+def curve_bezier_form(curve) -> tuple[np.ndarray, np.ndarray, bool]:
+    """A curve's Bezier control points as a net line ``(3k+1 or 3k, 3)``, its weights and
+    whether it is closed: any :class:`splines.Curve` (2D lifted to z = 0) or a
+    :class:`RationalBezierCurve`."""
+    if isinstance(curve, RationalBezierCurve):
+        return np.array(curve.points), np.array(curve.weights), curve.closed
+    if not isinstance(curve, Curve):
+        raise ValueError(
+            f"expected a curve (splines.Curve or RationalBezierCurve), got {type(curve).__name__}"
+        )
+    bezier = curve.to_bezier()  # (segments, 4, dim)
+    if bezier.shape[-1] == 2:
+        bezier = np.concatenate([bezier, np.zeros(bezier.shape[:-1] + (1,))], -1)
+    line = bezier[:, :3].reshape(-1, 3)
+    if not curve.closed:
+        line = np.vstack([line, bezier[-1, 3]])
+    return line, np.ones(len(line)), bool(curve.closed)
+
+
+# -- the surface ------------------------------------------------------------------------------
+
+
+class Surface:
+    """A bicubic spline surface: the tensor product of two curve kinds.
+
+    Parameters
+    ----------
+    kind : str or (str, str)
+        A curve kind whose geometry comes from its keys (``natural``, ``cardinal``,
+        ``catmull-rom``, ``kochanek-bartels``, ``bezier``, ``b-spline``), or a pair
+        ``(kind_u, kind_v)``.
+    net : array_like, (rows, cols, 3)
+        The control net; rows run along u, columns along v (``net[i][j]``: i along u).
+        Bezier directions need ``3m + 1`` keys (``3m`` closed).
+    closed : bool or (bool, bool)
+        Periodic in u and/or v.
+    weights : array_like, (rows, cols), optional
+        Positive weights: a rational surface (homogeneous coordinates).
+    **params
+        The curve kinds' parameters (``tension``, ``bias``, ``continuity``, ``ends``;
+        ``alpha`` only 0): each goes to the direction(s) whose kind takes it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import splines as sp
+    >>> net = np.zeros((4, 4, 3)); net[..., 0], net[..., 1] = np.mgrid[0:4, 0:4]
+    >>> s = sp.Surface("bezier", net)
+    >>> s.evaluate(0.5, 0.5).tolist(), s.normal(0.5, 0.5).tolist()
+    ([1.5, 1.5, 0.0], [0.0, 0.0, 1.0])
+    """
+
+    def __init__(self, kind, net: ArrayLike, closed=(False, False), weights=None, **params) -> None:
+        self.kinds = _kind_pair(kind)
+        self.closed = _bool_pair(closed, "closed")
+        net_array = _net_array(net)
+        rows, cols, _ = net_array.shape
+        unknown = sorted(set(params) - {f for k in self.kinds for f in kind_info(k).fields})
+        if unknown:
+            raise ValueError(
+                f"{unknown[0]}: not a parameter of {' or '.join(dict.fromkeys(self.kinds))}"
+            )
+        self.params = dict(params)
+        self._operators = (
+            _operator_for("u", self.kinds[0], rows, self.closed[0], params),
+            _operator_for("v", self.kinds[1], cols, self.closed[1], params),
+        )
+        self.weights = None if weights is None else _weight_array(weights, (rows, cols))
+        self.net = net_array
+        self.net.setflags(write=False)
+        if self.weights is not None:
+            self.weights.setflags(write=False)
+        homogeneous = np.concatenate(
+            [
+                net_array * (1.0 if self.weights is None else self.weights[..., None]),
+                np.ones((rows, cols, 1)) if self.weights is None else self.weights[..., None],
+            ],
+            -1,
+        )
+        cu, cv = self._operators
+        # B[i, j] = C_u[i] · net · C_v[j]ᵀ, all patches in two products.
+        half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
+        bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
+        self._homogeneous = np.ascontiguousarray(bezier.transpose(0, 3, 1, 4, 2))
+        wb = self._homogeneous[..., 3]
+        bad = np.argwhere(~(wb > 0))
+        if bad.size:
+            i, j = (int(x) for x in bad[0][:2])
+            raise ValueError(
+                f"weights: patch ({i}, {j}) of the Bezier form has a weight <= 0 (the kinds' "
+                "end conditions extrapolate the weights); use other weights or closed/open ends"
+            )
+        self._homogeneous.setflags(write=False)
+        # Power coefficients per patch: A = M_B · B · M_Bᵀ (row a multiplies u^(3-a)).
+        self._power = np.einsum("ap,ijpqx,bq->ijabx", BEZIER, self._homogeneous, BEZIER)
+        self._power.setflags(write=False)
+        self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
+
+    # -- the data ---------------------------------------------------------------------------
+
+    @property
+    def patches(self) -> tuple[int, int]:
+        """``(pu, pv)``: patches along u and along v."""
+        return self._homogeneous.shape[0], self._homogeneous.shape[1]
+
+    @property
+    def rational(self) -> bool:
+        """True when the surface has weights that are not all equal to one."""
+        return self.weights is not None and bool(np.any(self.weights != 1.0))
+
+    def to_bezier(self) -> np.ndarray:
+        """Exact bicubic Bezier control points per patch, ``(pu, pv, 4, 4, 3)``.
+
+        ``[i, j, a, b]``: patch (i, j), point a along u, b along v. For a rational surface
+        these are the Euclidean points of the rational patch; :meth:`bezier_weights` gives
+        the weights.
+        """
+        h = self._homogeneous
+        return h[..., :3] / h[..., 3:]
+
+    def bezier_weights(self) -> np.ndarray:
+        """``(pu, pv, 4, 4)`` weights of the Bezier patches: all ones when not rational."""
+        return np.array(self._homogeneous[..., 3])
+
+    # -- evaluation -------------------------------------------------------------------------
+
+    def _locate(self, u: ArrayLike, v: ArrayLike):
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        try:
+            u, v = np.broadcast_arrays(u, v)
+        except ValueError:
+            raise ValueError(f"u, v: shapes {u.shape} and {v.shape} do not broadcast") from None
+        shape = u.shape
+        pu, pv = self.patches
+        out = []
+        for name, value, count in (("u", u, pu), ("v", v, pv)):
+            flat = value.reshape(-1)
+            bad = np.flatnonzero(~np.isfinite(flat))
+            if bad.size:
+                raise ValueError(f"{name}[{bad[0]}] is {flat[bad[0]]} (parameters must be finite)")
+            slack = 1e-12 * count
+            outside = np.flatnonzero((flat < -slack) | (flat > count + slack))
+            if outside.size:
+                raise ValueError(
+                    f"{name}[{outside[0]}] = {flat[outside[0]]!r} is outside "
+                    f"[0, {count}] (patch k spans [k, k+1])"
+                )
+            flat = np.clip(flat, 0.0, float(count))
+            index = np.minimum(flat.astype(np.intp), count - 1)
+            out += [index, flat - index]
+        return shape, out
+
+    def _partials(self, iu, su, iv, sv, a: int, b: int) -> list[list[np.ndarray]]:
+        """Euclidean partials ``S^(k,l)``, ``k ≤ a, l ≤ b``, each ``(m, 3)``."""
+        coeffs = self._power[iu, iv]  # (m, 4, 4, 4)
+        rows_u = [monomial(su, k) for k in range(a + 1)]
+        rows_v = [monomial(sv, m) for m in range(b + 1)]
+        half = [np.einsum("ma,mabx->mbx", ru, coeffs) for ru in rows_u]
+        homogeneous = [[np.einsum("mbx,mb->mx", h, rv) for rv in rows_v] for h in half]
+        if not self.rational and self.weights is None:
+            return [[h[:, :3] for h in row] for row in homogeneous]
+        return _project(homogeneous, a, b)
+
+    def evaluate(self, u: ArrayLike, v: ArrayLike, nu: tuple[int, int] = (0, 0)) -> np.ndarray:
+        """Points or partial derivatives ``∂^(a+b) P / ∂u^a ∂v^b`` at ``(u, v)``.
+
+        Parameters
+        ----------
+        u, v : float or array_like, broadcast together
+            ``u`` in ``[0, pu]``, ``v`` in ``[0, pv]``.
+        nu : (int, int)
+            Derivative orders in u and v, each 0..3.
+
+        Returns
+        -------
+        ``(..., 3)``: the broadcast shape of ``u`` and ``v`` plus the coordinates.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> x, y = np.mgrid[0:4, 0:4].astype(float)
+        >>> s = sp.Surface("bezier", np.dstack([x, y, 0 * x]))
+        >>> s.evaluate([0.0, 1.0], 0.5, nu=(1, 0)).tolist()
+        [[3.0, 0.0, 0.0], [3.0, 0.0, 0.0]]
+        """
+        a, b = self._orders(nu)
+        shape, (iu, su, iv, sv) = self._locate(u, v)
+        return self._partials(iu, su, iv, sv, a, b)[a][b].reshape(shape + (3,))
+
+    @staticmethod
+    def _orders(nu) -> tuple[int, int]:
+        try:
+            a, b = (int(x) for x in nu)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"nu: expected a pair of derivative orders (a, b), got {nu!r}"
+            ) from None
+        if not (0 <= a <= 3 and 0 <= b <= 3):
+            raise ValueError(f"nu: derivative orders must be 0..3, got {nu!r}")
+        return a, b
+
+    __call__ = evaluate
+
+    def _regular(self, iu, su, iv, sv, order: int = 1):
+        """Partials up to ``order`` in each direction at parameters nudged into their patch
+        where ``Su × Sv`` vanishes (collapsed edges, degenerate corners).
+
+        NB: the limit normal at a collapsed edge is the normal just inside the patch; the
+        nudges grow until the cross product is well defined. A patch that stays degenerate
+        everywhere (collapsed to a curve or a point) falls back to the diagonals of its
+        corner quad, then to +z.
+        """
+        partials = self._partials(iu, su, iv, sv, order, order)
+        cross = np.cross(partials[1][0], partials[0][1])
+        scale2 = self._scale * self._scale
+        bad = np.linalg.norm(cross, axis=-1) <= _DEGENERATE * scale2
+        for step in _NUDGES:
+            if not bad.any():
+                break
+            idx = np.flatnonzero(bad)
+            nu_ = su[idx] + step * (1.0 - 2.0 * su[idx])
+            nv_ = sv[idx] + step * (1.0 - 2.0 * sv[idx])
+            moved = self._partials(iu[idx], nu_, iv[idx], nv_, order, order)
+            for k in range(order + 1):
+                for m in range(order + 1):
+                    if k + m:
+                        partials[k][m][idx] = moved[k][m]
+            cross[idx] = np.cross(moved[1][0], moved[0][1])
+            bad[idx] = np.linalg.norm(cross[idx], axis=-1) <= _DEGENERATE * scale2
+        if bad.any():
+            idx = np.flatnonzero(bad)
+            corners = self.to_bezier()[iu[idx], iv[idx]]
+            diagonal = np.cross(
+                corners[:, 3, 3] - corners[:, 0, 0], corners[:, 3, 0] - corners[:, 0, 3]
+            )
+            still = np.linalg.norm(diagonal, axis=-1) <= _DEGENERATE * scale2
+            diagonal[still] = (0.0, 0.0, 1.0)
+            cross[idx] = diagonal
+        normal = cross / np.linalg.norm(cross, axis=-1, keepdims=True)
+        return partials, normal
+
+    def normal(self, u: ArrayLike, v: ArrayLike) -> np.ndarray:
+        """Unit normals ``Su × Sv / |Su × Sv|``, ``(..., 3)``, defined everywhere.
+
+        Where ``Su × Sv`` vanishes (an edge collapsed to a point, as the teapot's lid) the
+        normal is the limit from inside the patch.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> x, y = np.mgrid[0:4, 0:4] / 3.0
+        >>> sp.Surface("bezier", np.dstack([x, y, 0 * x])).normal(1.0, 1.0).tolist()
+        [0.0, 0.0, 1.0]
+        """
+        shape, (iu, su, iv, sv) = self._locate(u, v)
+        return self._regular(iu, su, iv, sv, order=1)[1].reshape(shape + (3,))
+
+    def curvature(self, u: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Gaussian ``K`` and mean ``H`` curvature at ``(u, v)``, each of the broadcast shape.
+
+        ``H`` is signed with respect to :meth:`normal` (positive where the surface bends
+        towards the normal): ``K = (LN − M²)/(EG − F²)``,
+        ``H = (EN − 2FM + GL) / (2 (EG − F²))``.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> x, y = np.mgrid[0:4, 0:4] / 3.0
+        >>> K, H = sp.Surface("bezier", np.dstack([x, y, 0 * x])).curvature(0.5, 0.5)
+        >>> float(K), float(H)
+        (0.0, 0.0)
+        """
+        shape, (iu, su, iv, sv) = self._locate(u, v)
+        p, n = self._regular(iu, su, iv, sv, order=2)
+        e, f, g = (
+            np.einsum("mi,mi->m", x, y)
+            for x, y in ((p[1][0], p[1][0]), (p[1][0], p[0][1]), (p[0][1], p[0][1]))
+        )
+        l_, m_, n_ = (np.einsum("mi,mi->m", x, n) for x in (p[2][0], p[1][1], p[0][2]))
+        det = e * g - f * f
+        gaussian = (l_ * n_ - m_ * m_) / det
+        mean = (e * n_ - 2.0 * f * m_ + g * l_) / (2.0 * det)
+        return gaussian.reshape(shape), mean.reshape(shape)
+
+    def sample(self, per_patch: int = 16) -> np.ndarray:
+        """Points on a regular parameter grid, ``(pu * per_patch + 1, pv * per_patch + 1, 3)``.
+
+        Two products with the Bernstein weights of the ``per_patch`` steps (shared patch
+        edges computed once), ends included.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> sp.Surface("b-spline", np.random.default_rng(0).random((6, 5, 3))).sample(4).shape
+        (21, 17, 3)
+        """
+        from . import _validate
+
+        n = _validate.positive_integer(per_patch, "per_patch")
+        pu, pv = self.patches
+        h = self._homogeneous  # (pu, pv, 4, 4, D)
+        d = h.shape[-1]
+        weights = monomial(np.arange(n) / n) @ _BERNSTEIN  # (n, 4)
+        # Along u: rows i*n + s for s < n, then the last patch's end row.
+        rows = np.empty((pu * n + 1, pv, 4, d))
+        first = np.tensordot(weights, h, axes=(1, 2))  # (n, pu, pv, 4, D)
+        rows[:-1] = first.transpose(1, 0, 2, 3, 4).reshape(pu * n, pv, 4, d)
+        rows[-1] = h[-1, :, 3]
+        grid = np.empty((pu * n + 1, pv * n + 1, d))
+        second = np.tensordot(rows, weights, axes=(2, 1))  # (R, pv, D, n)
+        grid[:, :-1] = second.transpose(0, 1, 3, 2).reshape(pu * n + 1, pv * n, d)
+        grid[:, -1] = rows[:, -1, 3]
+        if self.weights is None:
+            return grid[..., :3].copy()
+        return grid[..., :3] / grid[..., 3:]
+
+    def isocurve(self, direction: str, t: float):
+        """The curve ``u = t`` (``direction="u"``, running in v) or ``v = t`` (running in u).
+
+        Exact: a :class:`splines.BezierSpline` (a :class:`RationalBezierCurve` when the
+        surface is rational) whose segment k is the surface's patch column/row k.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> x, y = np.mgrid[0:4, 0:4] / 3.0
+        >>> c = sp.Surface("bezier", np.dstack([x, y, x * y])).isocurve("u", 0.5)
+        >>> c.evaluate(1.0).tolist()
+        [0.5, 1.0, 0.5]
+        """
+        from .kinds import BezierSpline
+
+        if direction not in ("u", "v"):
+            raise ValueError(f'direction: expected "u" or "v", got {direction!r}')
+        along = 0 if direction == "u" else 1
+        if along == 1:
+            _, (_, _, index, local) = self._locate(0.0, t)
+        else:
+            _, (index, local, _, _) = self._locate(t, 0.0)
+        bern = (monomial(local) @ _BERNSTEIN)[0]  # (4,)
+        h = self._homogeneous
+        if along == 0:
+            line = np.einsum("a,jabx->jbx", bern, h[index[0]])  # (pv, 4, D)
+            closed = self.closed[1]
+        else:
+            line = np.einsum("b,iabx->iax", bern, h[:, index[0]])  # (pu, 4, D)
+            closed = self.closed[0]
+        points = line[:, :3].reshape(-1, line.shape[-1])
+        if not closed:
+            points = np.vstack([points, line[-1, 3]])
+        if self.weights is None:
+            return BezierSpline(points[:, :3], closed=closed)
+        return RationalBezierCurve(points[:, :3] / points[:, 3:], points[:, 3], closed=closed)
+
+    # -- analysis ---------------------------------------------------------------------------
+
+    def _side(self, iu, su, iv, sv) -> dict:
+        partials, normal = self._regular(iu, su, iv, sv, order=2)
+        return {
+            "p": partials[0][0],
+            "su": partials[1][0],
+            "sv": partials[0][1],
+            "suu": partials[2][0],
+            "suv": partials[1][1],
+            "svv": partials[0][2],
+            "n": normal,
+        }
+
+    def continuity(self) -> list[Seam]:
+        """Continuity across every interior patch edge (and the wrap edge of a closed
+        direction): a :class:`Seam` per edge between two patches, u-edges first.
+
+        Examples
+        --------
+        >>> import splines as sp
+        >>> s = sp.Surface("b-spline", np.random.default_rng(1).random((5, 4, 3)))
+        >>> sorted({str(seam) for seam in s.continuity()})
+        ['C2/G2']
+        """
+        pu, pv = self.patches
+        w = np.linspace(0.0, 1.0, _SEAM_SAMPLES)
+        seams: list[Seam] = []
+        for direction, count, other, closed in (
+            ("u", pu, pv, self.closed[0]),
+            ("v", pv, pu, self.closed[1]),
+        ):
+            edges = list(range(1, count)) + ([0] if closed and count > 1 else [])
+            if closed and count == 1:
+                edges = [0]
+            if not edges:
+                continue
+            # All edges of this direction at once: (edges, other patches, samples).
+            e = np.array(edges)
+            before = (e - 1) % count
+            k = np.arange(other)
+            eb, kb, wb = np.broadcast_arrays(
+                before[:, None, None], k[None, :, None], w[None, None, :]
+            )
+            ea, _, _ = np.broadcast_arrays(e[:, None, None], k[None, :, None], w[None, None, :])
+            ones, zeros = np.ones(eb.size), np.zeros(eb.size)
+            flat = (eb.reshape(-1), kb.reshape(-1), wb.reshape(-1), ea.reshape(-1))
+            if direction == "u":
+                left = self._side(flat[0], ones, flat[1], flat[2])
+                right = self._side(flat[3], zeros, flat[1], flat[2])
+                cross = ("su", "suu")
+            else:
+                left = self._side(flat[1], flat[2], flat[0], ones)
+                right = self._side(flat[1], flat[2], flat[3], zeros)
+                cross = ("sv", "svv")
+            per = _SEAM_SAMPLES
+            for n_edge, edge in enumerate(edges):
+                for j in range(other):
+                    start = (n_edge * other + j) * per
+                    sl = slice(start, start + per)
+                    ls = {key: value[sl] for key, value in left.items()}
+                    rs = {key: value[sl] for key, value in right.items()}
+                    result = _compare_sides(ls, rs, self._scale, cross)
+                    if direction == "u":
+                        pair = ((int((edge - 1) % count), j), (edge, j))
+                    else:
+                        pair = ((j, int((edge - 1) % count)), (j, edge))
+                    seams.append(Seam(direction, edge, pair, *result))
+        return seams
+
+    def __repr__(self) -> str:
+        kinds = self.kinds[0] if self.kinds[0] == self.kinds[1] else self.kinds
+        return (
+            f"Surface({kinds!r}, net {self.net.shape[0]}x{self.net.shape[1]}, "
+            f"patches={self.patches}, closed={self.closed}, rational={self.rational})"
+        )
+
+
+def bezier_patch_points(
+    u: ArrayLike, v: ArrayLike, patches: ArrayLike, weights: ArrayLike | None = None
+) -> np.ndarray:
+    """Independent bicubic Bezier patches evaluated at ``(u, v)`` in ``[0, 1]²``.
+
+    Parameters
+    ----------
+    u, v : array_like, broadcast together (shape S)
+    patches : (N, 4, 4, 3)
+        Control points ``[n, a, b]``: a along u, b along v.
+    weights : (N, 4, 4), optional
+        Rational patches.
+
+    Returns
+    -------
+    ``(N, *S, 3)``: every patch at every parameter pair.
+
+    Examples
+    --------
+    >>> x, y = np.mgrid[0:4, 0:4] / 3.0
+    >>> bezier_patch_points(0.5, 0.25, np.dstack([x, y, x * y])[None]).tolist()
+    [[0.5, 0.25, 0.125]]
+    """
+    p = np.asarray(patches, dtype=float)
+    if p.ndim != 4 or p.shape[1:] != (4, 4, 3):
+        raise ValueError(f"patches: expected shape (N, 4, 4, 3), got {p.shape}")
+    u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+    shape = u.shape
+    bu = monomial(u.reshape(-1)) @ _BERNSTEIN  # (m, 4)
+    bv = monomial(v.reshape(-1)) @ _BERNSTEIN
+    if weights is None:
+        result = np.einsum("ma,nabx,mb->nmx", bu, p, bv)
+    else:
+        w = np.asarray(weights, dtype=float)
+        if w.shape != p.shape[:3]:
+            raise ValueError(f"weights: expected shape {p.shape[:3]}, got {w.shape}")
+        h = np.concatenate([p * w[..., None], w[..., None]], -1)
+        hp = np.einsum("ma,nabx,mb->nmx", bu, h, bv)
+        result = hp[..., :3] / hp[..., 3:]
+    return result.reshape((len(p),) + shape + (3,))
+
+
+# -- seams between the surfaces of a patch set ------------------------------------------------
+
+
+def _edge_params(side: str, w: np.ndarray):
+    """Local (s, t) along a patch side and the side's orientation."""
+    ones, zeros = np.ones_like(w), np.zeros_like(w)
+    return {"u0": (zeros, w), "u1": (ones, w), "v0": (w, zeros), "v1": (w, ones)}[side]
+
+
+def patch_set_seams(surfaces: list[Surface], tolerance: float | None = None) -> list[Seam]:
+    """Seams between boundary edges of different surfaces that share their control points
+    (a patch set such as the teapot, whose patches join by equal coordinates only).
+
+    Two boundary edges join when their four Bezier control points coincide within
+    ``tolerance`` (default 1e-9 of the model's size), in the same or the opposite order;
+    edges collapsed to a point are not seams. Returns a :class:`Seam` per joined pair
+    (``direction="set"``, ``patches=((s, i, j), (s', i', j'))``).
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> x, y = np.mgrid[0:4, 0:4] / 3.0
+    >>> a = sp.Surface("bezier", np.dstack([x, y, 0 * x]))
+    >>> b = sp.Surface("bezier", np.dstack([x + 1, y, 0 * x]))
+    >>> [str(s) for s in patch_set_seams([a, b])]
+    ['C-1/G2']
+    """
+    if not surfaces:
+        return []
+    beziers = [s.to_bezier() for s in surfaces]
+    scale = float(
+        max(np.ptp(np.concatenate([b.reshape(-1, 3) for b in beziers]), axis=0).max(), 1e-300)
+    )
+    tol = 1e-9 * scale if tolerance is None else float(tolerance)
+    edges = []  # (surface, i, j, side, points (4, 3))
+    for index, (surface, bez) in enumerate(zip(surfaces, beziers, strict=True)):
+        pu, pv = surface.patches
+        closed_u, closed_v = surface.closed
+        for i in range(pu):
+            for j in range(pv):
+                patch = bez[i, j]
+                if i == 0 and not closed_u:
+                    edges.append((index, i, j, "u0", patch[0]))
+                if i == pu - 1 and not closed_u:
+                    edges.append((index, i, j, "u1", patch[3]))
+                if j == 0 and not closed_v:
+                    edges.append((index, i, j, "v0", patch[:, 0]))
+                if j == pv - 1 and not closed_v:
+                    edges.append((index, i, j, "v1", patch[:, 3]))
+    edges = [e for e in edges if np.ptp(e[4], axis=0).max() > tol]
+    if not edges:
+        return []
+    points = np.array([e[4] for e in edges])  # (E, 4, 3)
+    # Candidate pairs by their end points' grid cells (both orders), then checked exactly.
+    key = np.round(points / max(tol * 1e3, 1e-12 * scale)).astype(np.int64)
+    buckets: dict[tuple, list[int]] = {}
+    for n, k in enumerate(key):
+        ends = tuple(sorted((tuple(k[0]), tuple(k[3]))))
+        buckets.setdefault(ends, []).append(n)
+    w = np.linspace(0.0, 1.0, _SEAM_SAMPLES)
+    seams = []
+    for members in buckets.values():
+        for x in range(len(members)):
+            for y in range(x + 1, len(members)):
+                a, b = edges[members[x]], edges[members[y]]
+                if a[0] == b[0]:
+                    continue
+                same = np.abs(a[4] - b[4]).max() <= tol
+                flipped = np.abs(a[4] - b[4][::-1]).max() <= tol
+                if not (same or flipped):
+                    continue
+                sides = []
+                for edge, reverse in ((a, False), (b, flipped and not same)):
+                    surface = surfaces[edge[0]]
+                    s, t = _edge_params(edge[3], w[::-1] if reverse else w)
+                    iu = np.full(w.shape, edge[1])
+                    iv = np.full(w.shape, edge[2])
+                    sides.append(surface._side(iu, s, iv, t))
+                result = _compare_sides(sides[0], sides[1], scale, None)
+                seams.append(Seam("set", 0, ((a[0], a[1], a[2]), (b[0], b[1], b[2])), *result))
+    return seams
