@@ -530,6 +530,10 @@ class Surface:
         half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
         bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
         self._homogeneous = np.ascontiguousarray(bezier.transpose(0, 3, 1, 4, 2))
+        if self.weights is None:
+            # NB: the kinds' rows sum to one only to rounding; polynomial patches have weight
+            # one exactly, and their points were never multiplied by it.
+            self._homogeneous[..., 3] = 1.0
         wb = self._homogeneous[..., 3]
         bad = np.argwhere(~(wb > 0))
         if bad.size:
@@ -564,6 +568,8 @@ class Surface:
         the weights.
         """
         h = self._homogeneous
+        if self.weights is None:
+            return h[..., :3].copy()
         return h[..., :3] / h[..., 3:]
 
     def bezier_weights(self) -> np.ndarray:
@@ -591,7 +597,7 @@ class Surface:
             outside = np.flatnonzero((flat < -slack) | (flat > count + slack))
             if outside.size:
                 raise ValueError(
-                    f"{name}[{outside[0]}] = {flat[outside[0]]!r} is outside "
+                    f"{name}[{outside[0]}] = {float(flat[outside[0]])!r} is outside "
                     f"[0, {count}] (patch k spans [k, k+1])"
                 )
             flat = np.clip(flat, 0.0, float(count))
