@@ -214,7 +214,8 @@ def _operator_for(direction: str, kind: str, count: int, closed: bool, params: d
         return bezier_operator(kind, count, closed, **_direction_params(kind, params))
     except ValueError as error:
         what = "rows" if direction == "u" else "columns"
-        message = str(error).replace("points", what).replace("point", what[:-1])
+        message = str(error).removeprefix("points: ")
+        message = message.replace("control points", what).replace("points", what)
         raise ValueError(f"net: {count} {what} along {direction} ({kind}): {message}") from None
 
 
@@ -526,9 +527,15 @@ class Surface:
             -1,
         )
         cu, cv = self._operators
-        # B[i, j] = C_u[i] · net · C_v[j]ᵀ, all patches in two products.
-        half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
-        bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
+        # B[i, j] = C_u[i] · net · C_v[j]ᵀ, all patches in two products. NB: subnormal
+        # products are harmless; an overflow is reported below, by the patch it reaches.
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
+            bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
+        if not np.all(np.isfinite(bezier)):
+            i, _, _, j, _ = (int(x) for x in np.argwhere(~np.isfinite(bezier))[0])
+            raise ValueError(f"net: the coordinates are too large: patch ({i}, {j}) of the "
+                             "Bezier form overflows float64")
         self._homogeneous = np.ascontiguousarray(bezier.transpose(0, 3, 1, 4, 2))
         if self.weights is None:
             # NB: the kinds' rows sum to one only to rounding; polynomial patches have weight
@@ -544,7 +551,8 @@ class Surface:
             )
         self._homogeneous.setflags(write=False)
         # Power coefficients per patch: A = M_B · B · M_Bᵀ (row a multiplies u^(3-a)).
-        self._power = np.einsum("ap,ijpqx,bq->ijabx", BEZIER, self._homogeneous, BEZIER)
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            self._power = np.einsum("ap,ijpqx,bq->ijabx", BEZIER, self._homogeneous, BEZIER)
         self._power.setflags(write=False)
         self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
 

@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data"
 CORPUS = DATA / "fuzz_corpus"
 SEEDS = [DATA / name for name in ("demo.json", "hermite.json", "path_3d.json",
-                                  "per_key_kb.json", "legacy_v0.json")]
+                                  "per_key_kb.json", "legacy_v0.json", "surfaces.json")]
 #: Seconds one example may take before it counts as a hang.
 HANG_SECONDS = 20
 

@@ -26,6 +26,7 @@ from viewer.scene import (
     Overlays,
     Scene,
     SceneError,
+    SurfaceSpec,
     parse_color,
 )
 from viewer.scene import model as scene_module
@@ -108,6 +109,13 @@ def _every_field_scene() -> Scene:
             CurveSpec("b-spline", keys(5), ends="open"),
         ],
         animation=Animation(curve=4, duration=2.5, shape="triangle", size=9.75),
+        surfaces=[
+            SurfaceSpec(("b-spline", "cardinal"), _awkward_floats(generator, (4, 5, 3)),
+                        closed=(True, False), tension=0.25, color="#102030", name="net ✓",
+                        shading="mean", min_continuity="G1"),
+            SurfaceSpec(patches=_awkward_floats(generator, (2, 4, 4, 3)),
+                        weights=1.0 + np.abs(_awkward_floats(generator, (2, 4, 4)))),
+        ],
     )
 
 

@@ -15,6 +15,7 @@ from .model import (
     Overlays,
     Scene,
     SceneError,
+    SurfaceSpec,
     parse_color,
 )
 
@@ -28,5 +29,6 @@ __all__ = [
     "Overlays",
     "Scene",
     "SceneError",
+    "SurfaceSpec",
     "parse_color",
 ]

@@ -56,6 +56,9 @@ from .schema import (  # the file format's names, part of the model's API too
     KINDS,
     MAX_IMAGE_SIDE,
     MAX_WIDTH_PX,
+    SHADINGS,
+    SURFACE_KINDS,
+    SURFACE_OPS,
     SceneError,
     _is_number,
     _Problem,
@@ -82,8 +85,11 @@ __all__ = [
     "Camera",
     "CurveSpec",
     "Overlays",
+    "SHADINGS",
+    "SURFACE_KINDS",
     "Scene",
     "SceneError",
+    "SurfaceSpec",
     "check_limit",
     "limit",
     "parse_color",
@@ -106,6 +112,9 @@ MAX_FRAMES = 10_000
 MAX_ANIMATION_PIXELS = 1_000_000_000
 #: ``splineview export``: the SVG text, estimated before it is made.
 MAX_SVG_BYTES = 2**28
+#: Bicubic patches of one surface (its Bezier form), and of all surfaces of a scene.
+MAX_PATCHES_PER_SURFACE = 1_000_000
+MAX_SCENE_PATCHES = 4_000_000
 
 #: Functions ``scene -> PNG bytes`` for notebooks; :mod:`viewer.export.notebook` adds its own.
 PNG_RENDERERS: list = []
@@ -166,6 +175,9 @@ LIMITS: dict[str, Limit] = {
         Limit("animation_pixels", "MAX_ANIMATION_PIXELS", "SPLINEVIEW_MAX_ANIMATION_PIXELS",
               "pixels"),
         Limit("svg_bytes", "MAX_SVG_BYTES", "SPLINEVIEW_MAX_SVG_BYTES", "bytes"),
+        Limit("surface_patches", "MAX_PATCHES_PER_SURFACE", "SPLINEVIEW_MAX_SURFACE_PATCHES",
+              "patches"),
+        Limit("scene_patches", "MAX_SCENE_PATCHES", "SPLINEVIEW_MAX_SCENE_PATCHES", "patches"),
     )
 }
 
@@ -407,6 +419,185 @@ class CurveSpec:
             return splines.KINDS[self.kind](self.points, **keywords)
 
 
+#: Fields of a surface object in files, in :class:`SurfaceSpec`'s order.
+SURFACE_FIELDS = (
+    "kind", "net", "patches", "closed", "weights", "tension", "bias", "continuity", "ends",
+    "color", "name", "shading", "min_continuity", "source",
+)  # fmt: skip
+#: The kind parameters a surface may carry (each goes to the direction(s) whose kind takes it).
+_SURFACE_PARAMETERS = ("tension", "bias", "continuity", "ends")
+
+
+@dataclass(eq=False)
+class SurfaceSpec:
+    """One surface as the user wrote it: plain data, like :class:`CurveSpec`.
+
+    Exactly one of three forms:
+
+    - a control net: ``net`` (rows, cols, 3), ``kind`` (one name or ``[kind_u, kind_v]``),
+      ``closed`` ``(u, v)``, ``weights`` (rows, cols) > 0 for a rational surface;
+    - a patch set: ``patches`` (N, 4, 4, 3) of independent bicubic Bezier patches (kind
+      ``"bezier"``) that share edges by coordinates, as the teapot; ``weights`` (N, 4, 4);
+    - built from the scene's curves: ``source = {"op": "revolve" | "extrude" | "sweep" |
+      "loft", "curves": [i, ...], ...}`` (revolve: ``axis``, ``angle``; extrude:
+      ``vector``; sweep: the profile then the path, ``twist``; loft: ``kind``,
+      ``closed``), rebuilt from those curves whenever it is asked for.
+
+    :meth:`bezier_patches` gives every form as the GPU's input, :meth:`to_surfaces` as
+    :class:`splines.Surface` objects.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> net = np.dstack(np.mgrid[0:4, 0:4] + [np.zeros((4, 4))])
+    >>> patches, weights = SurfaceSpec(net=net).bezier_patches()
+    >>> patches.shape, weights is None
+    ((1, 4, 4, 3), True)
+    """
+
+    kind: str | tuple[str, str] = "bezier"
+    net: np.ndarray | None = None
+    patches: np.ndarray | None = None
+    closed: tuple[bool, bool] = (False, False)
+    weights: np.ndarray | None = None
+    tension: float = 0.0
+    bias: float = 0.0
+    continuity: float = 0.0
+    ends: str = "natural"
+    color: str = "#c9a66b"
+    name: str = ""
+    shading: str = "lit"
+    min_continuity: str | None = None
+    source: dict[str, Any] | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, str):
+            self.kind = tuple(self.kind)
+        self.closed = tuple(bool(c) for c in self.closed)
+        for name in ("net", "patches", "weights"):
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, np.array(value, dtype=np.float64))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SurfaceSpec):
+            return NotImplemented
+        return all(_equal(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
+    @property
+    def kinds(self) -> tuple[str, str]:
+        """``(kind_u, kind_v)``."""
+        return (self.kind, self.kind) if isinstance(self.kind, str) else tuple(self.kind)
+
+    def _parameters(self) -> dict[str, Any]:
+        defaults = {"tension": 0.0, "bias": 0.0, "continuity": 0.0, "ends": "natural"}
+        used = {f for k in self.kinds for f in REGISTRY[k].fields} if all(
+            k in REGISTRY for k in self.kinds) else set()
+        return {name: getattr(self, name) for name in _SURFACE_PARAMETERS
+                if name in used and getattr(self, name) != defaults[name]}
+
+    def to_surfaces(self, scene: Scene | None = None) -> list[splines.Surface]:
+        """The ``splines.Surface`` objects of this spec: one, or one per patch of a set.
+
+        ``scene`` gives the curves of a built-from-curves surface.
+
+        Raises
+        ------
+        ValueError
+            From ``splines`` (net shape, 3m+1 Bezier rows, weights, curves that cannot be
+            revolved ...), naming the field (``net[3][1]: ...``, ``source.curves[1]: ...``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> spec = SurfaceSpec("b-spline", np.random.default_rng(0).random((5, 6, 3)))
+        >>> [s.patches for s in spec.to_surfaces()]
+        [(4, 5)]
+        """
+        import splines
+
+        if self.source is not None:
+            return [_built_surface(self.source, scene)]
+        if self.patches is not None:
+            weights = self.weights
+            if weights is not None and weights.shape != self.patches.shape[:3]:
+                raise ValueError(f"weights: expected shape {self.patches.shape[:3]} (one per "
+                                 f"patch point), got {weights.shape}")
+            return [splines.Surface("bezier", patch,
+                                    weights=None if weights is None else weights[n])
+                    for n, patch in enumerate(self.patches)]
+        if self.net is None:
+            raise ValueError("net: missing; a surface needs a net, patches or a source")
+        return [splines.Surface(self.kind, self.net, closed=self.closed, weights=self.weights,
+                                **self._parameters())]
+
+    def bezier_patches(self, scene: Scene | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+        """Every patch as exact bicubic Bezier control points: what the GPU draws.
+
+        Returns
+        -------
+        patches : (N, 4, 4, 3) float64
+            ``[n, a, b]``: point a along u, b along v.
+        weights : (N, 4, 4) float64, or None when no patch is rational
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> spec = SurfaceSpec("catmull-rom", np.random.default_rng(0).random((4, 5, 3)))
+        >>> spec.bezier_patches()[0].shape
+        (12, 4, 4, 3)
+        """
+        if self.patches is not None and self.source is None:
+            self.to_surfaces(scene)  # NB: the checks only; the patches are already Bezier
+            return self.patches.copy(), None if self.weights is None else self.weights.copy()
+        surfaces = self.to_surfaces(scene)
+        patches = np.concatenate([s.to_bezier().reshape(-1, 4, 4, 3) for s in surfaces])
+        if not any(s.weights is not None for s in surfaces):
+            return patches, None
+        weights = np.concatenate([s.bezier_weights().reshape(-1, 4, 4) for s in surfaces])
+        return patches, weights
+
+
+def _source_curve(scene: Scene | None, source: dict[str, Any], position: int) -> Any:
+    indices = source.get("curves", [])
+    if position >= len(indices):
+        raise ValueError(f"source.curves: {source['op']} needs {position + 1} curves, "
+                         f"got {len(indices)}")
+    index = int(indices[position])
+    if scene is None or index >= len(scene.curves):
+        count = 0 if scene is None else len(scene.curves)
+        raise ValueError(f"source.curves[{position}]: curve {index} does not exist (the scene "
+                         f"has {count})")
+    return scene.curves[index].to_curve()
+
+
+def _built_surface(source: dict[str, Any], scene: Scene | None) -> splines.Surface:
+    """A surface made from the scene's curves by ``source["op"]`` (see :class:`SurfaceSpec`)."""
+    import splines
+
+    op = source.get("op")
+    if op not in SURFACE_OPS:
+        raise ValueError(f"source.op: expected one of {', '.join(SURFACE_OPS)}, got {op!r}")
+    if op == "revolve":
+        axis = source.get("axis", ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)))
+        return splines.revolve(_source_curve(scene, source, 0), axis=axis,
+                               angle=source.get("angle", 360.0))
+    if op == "extrude":
+        if "vector" not in source:
+            raise ValueError("source.vector: missing; extrude needs a vector")
+        return splines.extrude(_source_curve(scene, source, 0), source["vector"])
+    if op == "sweep":
+        return splines.sweep(_source_curve(scene, source, 0), _source_curve(scene, source, 1),
+                             frames=source.get("frames", "rmf"), twist=source.get("twist", 0.0))
+    curves = [_source_curve(scene, source, k) for k in range(len(source.get("curves", [])))]
+    try:
+        return splines.loft(curves, kind=source.get("kind", "catmull-rom"),
+                            closed=source.get("closed", False))
+    except ValueError as error:
+        raise ValueError(f"source.{error}" if str(error).startswith("curves") else str(error)
+                         ) from None
+
+
 @dataclass
 class Camera:
     """How the scene maps to the image.
@@ -503,6 +694,8 @@ class Scene:
     overlays: Overlays = field(default_factory=Overlays)
     curves: list[CurveSpec] = field(default_factory=list)
     animation: Animation = field(default_factory=Animation)
+    #: Bicubic surfaces (:class:`SurfaceSpec`); drawn before the curves.
+    surfaces: list[SurfaceSpec] = field(default_factory=list)
 
     # ------------------------------------------------------------------ reading
 
@@ -682,7 +875,7 @@ class Scene:
             value = getattr(self.camera, f.name)
             if f.name in mode_fields or value != getattr(camera_defaults, f.name):
                 camera[f.name] = _plain(value)
-        return {
+        document = {
             "version": CURRENT_VERSION,
             "size": _plain(self.size),
             "background": self.background,
@@ -695,6 +888,9 @@ class Scene:
                 f.name: _plain(getattr(self.animation, f.name)) for f in fields(Animation)
             },
         }
+        if self.surfaces:  # NB: absent when empty, so files without surfaces stay as they were
+            document["surfaces"] = [_surface_dict(spec) for spec in self.surfaces]
+        return document
 
     def validate(self, source: str = "<scene>") -> None:
         """Raise :class:`SceneError` (naming ``source``: the file the scene was made from,
@@ -935,6 +1131,17 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _surface_dict(spec: SurfaceSpec) -> dict[str, Any]:
+    defaults = SurfaceSpec()
+    data: dict[str, Any] = {"kind": _plain(spec.kind)}
+    for f in fields(SurfaceSpec)[1:]:
+        value = getattr(spec, f.name)
+        if value is not None and (f.name in ("color",) or not _equal(value, getattr(defaults,
+                                                                                      f.name))):
+            data[f.name] = _plain(value)
+    return data
+
+
 def _curve_dict(spec: CurveSpec, arrays: bool = False) -> dict[str, Any]:
     def plain(value: Any) -> Any:
         if arrays and _schema.is_bulk_array(value):
@@ -1010,6 +1217,8 @@ def _build(document: Any) -> Scene:
                                    f"{most} for one scene", "scene_points")
     if "animation" in given:
         scene.animation = Animation(**_schema.given(given["animation"]))
+    if "surfaces" in given:
+        scene.surfaces = _surfaces(given["surfaces"], scene)
     if scene.curves and scene.animation.curve >= len(scene.curves):
         raise _Problem(
             "animation.curve",
@@ -1091,6 +1300,84 @@ def _curve(curve: Any, where: str) -> CurveSpec:
     except (ValueError, ArithmeticError) as error:
         raise _Problem(*_place_kind_error(where, str(error))) from None
     return spec
+
+
+def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
+    """The surfaces of a decoded file, each built once to check it (errors located)."""
+    specs, total = [], 0
+    most, most_total = limit("surface_patches"), limit("scene_patches")
+    for index, document in enumerate(documents):
+        where = f"surfaces[{index}]"
+        given = _schema.given(document)
+        forms = [name for name in ("net", "patches", "source") if name in given]
+        if len(forms) != 1:
+            raise _Problem(where, "give exactly one of net, patches or source, got "
+                           + (", ".join(forms) if forms else "none"))
+        if "source" in given:
+            source = {k: _plain(v) for k, v in _schema.given(given["source"]).items()}
+            given["source"] = source
+        if "patches" in given and given.get("kind", "bezier") != "bezier":
+            raise _Problem(f"{where}.kind", "a patch set is bicubic Bezier: kind \"bezier\"")
+        if "net" in given:
+            columns = len(given["net"][0])
+            for i, row in enumerate(given["net"]):
+                if len(row) != columns:
+                    raise _Problem(f"{where}.net[{i}]", f"expected {columns} points (as row 0 "
+                                   f"has), got {len(row)}")
+        if "name" in given:
+            _unicode(given["name"], f"{where}.name")
+        if "color" in given:
+            _color(given["color"], f"{where}.color")
+        if "weights" in given:
+            _weight_shape(given, where)
+        kind = given.pop("kind", "bezier")
+        spec = SurfaceSpec(kind, **{k: v for k, v in given.items() if v is not None})
+        try:
+            surfaces = spec.to_surfaces(scene)
+        except (ValueError, ArithmeticError) as error:
+            raise _Problem(*_place_surface_error(where, str(error))) from None
+        count = sum(s.patches[0] * s.patches[1] for s in surfaces)
+        if count > most:
+            raise _limit_problem(where, f"{count} patches is more than the limit of {most}",
+                                 "surface_patches")
+        total += count
+        if total > most_total:
+            raise _limit_problem("surfaces", f"{total} patches in all is more than the limit of "
+                                 f"{most_total} for one scene", "scene_patches")
+        specs.append(spec)
+    return specs
+
+
+def _weight_shape(given: dict[str, Any], where: str) -> None:
+    """``weights`` shaped like the net (rows × cols numbers) or the patches (N × 4 × 4)."""
+    weights = given["weights"]
+    if "net" in given:
+        net = given["net"]
+        if len(weights) != len(net):
+            raise _Problem(f"{where}.weights", f"expected {len(net)} rows (one per net row), "
+                           f"got {len(weights)}")
+        for i, (row, net_row) in enumerate(zip(weights, net, strict=True)):
+            if len(row) != len(net_row) or not all(_is_number(w) for w in row):
+                raise _Problem(f"{where}.weights[{i}]",
+                               f"expected {len(net_row)} numbers, got {_show(row)}")
+    elif "patches" in given:
+        if len(weights) != len(given["patches"]):
+            raise _Problem(f"{where}.weights", f"expected {len(given['patches'])} 4 x 4 lists "
+                           f"(one per patch), got {len(weights)}")
+        for n, patch in enumerate(weights):
+            if len(patch) != 4 or any(_is_number(row) for row in patch):
+                raise _Problem(f"{where}.weights[{n}]", "expected 4 rows of 4 numbers")
+    else:
+        raise _Problem(f"{where}.weights", "a surface built from curves takes their weights")
+
+
+def _place_surface_error(where: str, message: str) -> tuple[str, str]:
+    """Move a leading ``"net[3][1]: "`` (any surface field, with indices) into the path."""
+    match = re.match(r"([a-z_]+)((?:\[\d+\])*(?:\.[a-z_]+(?:\[\d+\])*)?)(?: \([uv]\))?: (.*)",
+                     message, re.DOTALL)
+    if match and match.group(1) in SURFACE_FIELDS:
+        return f"{where}.{match.group(1)}{match.group(2)}", match.group(3)
+    return where, message
 
 
 def _unicode(value: str, where: str) -> None:

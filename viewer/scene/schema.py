@@ -260,13 +260,67 @@ class AnimationFile(Struct, forbid_unknown_fields=True, kw_only=True):
     size: Maybe[_number(gt=0.0)] = UNSET
 
 
+#: Kinds a surface direction may take (registry field ``surface``), shading modes, and the
+#: operations that build a surface from the scene's curves.
+SURFACE_KINDS = tuple(name for name, info in REGISTRY.items() if info.surface)
+SHADINGS = ("lit", "zebra", "isophotes", "gaussian", "mean", "normals")
+SURFACE_OPS = ("revolve", "extrude", "sweep", "loft")
+
+_SurfaceKind = _choice(SURFACE_KINDS, "surface kind")
+_Positive = _number(gt=0.0)
+_NetRow = Annotated[list[Vector3], Meta(min_length=1, extra={"items": "points"})]
+_PatchRow = Annotated[list[Vector3], Meta(min_length=4, max_length=4,
+                                          extra={"expected": "a row of 4 points"})]
+_Patch = Annotated[list[_PatchRow], Meta(min_length=4, max_length=4,
+                                         extra={"expected": "4 rows of 4 points"})]
+#: ``weights[i][j]`` of a net, or ``weights[n][a]`` (a row of 4) of a patch set.
+_WeightItem = Union[_Positive, Annotated[list[_Positive], Meta(min_length=4, max_length=4)]]  # noqa: UP007
+
+
+class SurfaceSourceFile(Struct, forbid_unknown_fields=True, kw_only=True):
+    """A surface built from the scene's curves (named by index), rebuilt when they change."""
+
+    op: _choice(SURFACE_OPS, "surface operation")
+    curves: Annotated[list[Annotated[int, Meta(ge=0, le=2**31)]],
+                      Meta(min_length=1, extra={"items": "curve indices"})]
+    axis: Maybe[tuple[Vector3, Vector3]] = UNSET
+    angle: Maybe[_number(gt=0.0, le=360.0, expected="degrees in (0, 360]")] = UNSET
+    vector: Maybe[Vector3] = UNSET
+    frames: Maybe[_choice(("rmf",), "frames")] = UNSET
+    twist: Maybe[Finite] = UNSET
+    kind: Maybe[_SurfaceKind] = UNSET
+    closed: Maybe[bool] = UNSET
+
+
+class SurfaceFile(Struct, forbid_unknown_fields=True, kw_only=True):
+    """A bicubic surface: a control net, a patch set, or built from curves (``source``)."""
+
+    kind: Maybe[_SurfaceKind | tuple[_SurfaceKind, _SurfaceKind]] = UNSET
+    net: Maybe[Annotated[list[_NetRow], Meta(min_length=1, extra={"items": "rows"})]] = UNSET
+    patches: Maybe[Annotated[list[_Patch], Meta(min_length=1, extra={"items": "patches"})]] = UNSET
+    closed: Maybe[tuple[bool, bool]] = UNSET
+    weights: Maybe[list[list[_WeightItem]]] = UNSET
+    tension: Maybe[Finite] = UNSET
+    bias: Maybe[Finite] = UNSET
+    continuity: Maybe[Finite] = UNSET
+    ends: Maybe[_choice(("natural", "open"), "end condition")] = UNSET
+    color: Maybe[Color] = UNSET
+    name: Maybe[Name] = UNSET
+    shading: Maybe[_choice(SHADINGS, "shading")] = UNSET
+    min_continuity: Maybe[_choice(CONTINUITY_ORDERS, "continuity order") | None] = UNSET
+    source: Maybe[SurfaceSourceFile] = UNSET
+
+
 # Struct names as JSON Schema shows them ($defs), and the words for "expected ... (a JSON
 # object)" in messages.
 CameraFile.__name__ = "Camera"
 OverlaysFile.__name__ = "Overlays"
 AnimationFile.__name__ = "Animation"
+SurfaceFile.__name__ = "Surface"
+SurfaceSourceFile.__name__ = "SurfaceSource"
 _OBJECT_WORDS: dict[str, str] = {"Camera": "camera", "Overlays": "overlays",
-                                 "Animation": "animation"}  # fmt: skip
+                                 "Animation": "animation", "Surface": "surface",
+                                 "SurfaceSource": "surface source"}  # fmt: skip
 
 
 def _per_key(info: KindInfo, name: str) -> bool:
@@ -346,7 +400,9 @@ def scene_type(max_points: int) -> type[Struct]:
         "Scene",
         [("version", int), ("size", Maybe[Size], UNSET), ("background", Maybe[Color], UNSET),
          ("camera", Maybe[CameraFile], UNSET), ("overlays", Maybe[OverlaysFile], UNSET),
-         ("curves", curve_list), ("animation", Maybe[AnimationFile], UNSET)],
+         ("curves", curve_list), ("animation", Maybe[AnimationFile], UNSET),
+         ("surfaces", Maybe[Annotated[list[SurfaceFile], Meta(extra={"items": "surfaces"})]],
+          UNSET)],
         forbid_unknown_fields=True, kw_only=True,
     )
     scene.__doc__ = f"A splineview scene file, format version {CURRENT_VERSION}."
@@ -404,7 +460,7 @@ def _keys_and_colons(struct: Struct) -> tuple[int, int]:
         elif isinstance(value, Struct):
             more = _keys_and_colons(value)
             keys, colons = keys + more[0], colons + more[1]
-        elif name == "curves":
+        elif name in ("curves", "surfaces") and all(isinstance(v, Struct) for v in value):
             for curve in value:
                 more = _keys_and_colons(curve)
                 keys, colons = keys + more[0], colons + more[1]
@@ -474,6 +530,11 @@ def _first_repeated_key(data: dict[str, Any]) -> None:
     places += [(key, data[key]) for key in ("camera", "overlays", "animation") if key in data]
     if isinstance(data.get("curves"), list):
         places += [(f"curves[{i}]", c) for i, c in enumerate(data["curves"]) if isinstance(c, dict)]
+    if isinstance(data.get("surfaces"), list):
+        places += [(f"surfaces[{i}]", c) for i, c in enumerate(data["surfaces"])
+                   if isinstance(c, dict)]
+        places += [(f"surfaces[{i}].source", c["source"]) for i, c in enumerate(data["surfaces"])
+                   if isinstance(c, dict) and isinstance(c.get("source"), dict)]
     for where, value in places:
         for key in getattr(value, "duplicates", ()):
             raise _Problem(f"{where}.{key}" if where else key, "field given twice")
@@ -709,13 +770,15 @@ def json_schema() -> dict[str, Any]:
     # NB: imported here, not at the top: the model builds on this module, and only the
     # documentation needs the dataclasses' defaults.
     from . import model
-    from .model import Animation, Camera, CurveSpec, Overlays, Scene
+    from .model import Animation, Camera, CurveSpec, Overlays, Scene, SurfaceSpec
 
     schema = msgspec.json.schema(scene_type(model.MAX_POINTS_PER_CURVE))
     definitions = schema["$defs"]
-    examples = {"Camera": Camera(), "Overlays": Overlays(), "Animation": Animation()}
+    examples = {"Camera": Camera(), "Overlays": Overlays(), "Animation": Animation(),
+                "Surface": SurfaceSpec(), "SurfaceSource": None}
     for name, definition in definitions.items():
-        example = examples.get(name, Scene() if name == "Scene" else CurveSpec("natural", [[0, 0]]))
+        example = (examples[name] if name in examples
+                   else Scene() if name == "Scene" else CurveSpec("natural", [[0, 0]]))
         for field, prop in definition.get("properties", {}).items():
             _drop_finite_bounds(prop)
             default = getattr(example, field, None)
