@@ -26,6 +26,16 @@ if [ ${#need_apt[@]} -gt 0 ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
 
+# The Khronos glTF validator (npm package gltf-validator), for tests/test_mesh_export.py;
+# tests find it under .tools/gltf-validator (SPLINEVIEW_GLTF_VALIDATOR names another folder).
+validator=.tools/gltf-validator
+if [ ! -d "$validator/node_modules/gltf-validator" ] && command -v npm >/dev/null; then
+    mkdir -p "$validator"
+    [ -f "$validator/package.json" ] || echo '{"private": true}' > "$validator/package.json"
+    (cd "$validator" && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10) \
+        || echo "scripts/test.sh: could not install gltf-validator" >&2
+fi
+
 # A private virtual display for the window tests; stopped when this script exits. Xvfb
 # picks a free display number itself (-displayfd), so a stale lock or a display left by
 # another run cannot collide with ours.

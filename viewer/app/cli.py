@@ -146,6 +146,13 @@ def _finite(text: str) -> float:
     return value
 
 
+def _positive_float(text: str) -> float:
+    value = _finite(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -354,13 +361,30 @@ def _command_render(args: argparse.Namespace) -> int:
 
 
 def _command_export(args: argparse.Namespace) -> int:
+    from viewer.export.mesh import MESH_FORMATS, write_mesh
     from viewer.export.svg import write_svg
 
-    if args.output and Path(args.output).suffix.lower() != ".svg":
-        raise _UserError(f"{args.output}: export writes SVG; name the output file .svg "
-                         "(for a picture use `splineview render`)")
+    suffix = Path(args.output).suffix.lower() if args.output else ".svg"
+    if suffix in MESH_FORMATS:
+        output = _output(args, suffix)
+        scene = _scene(args)
+        written = write_mesh(scene, output, args.tolerance)
+        print(f"wrote {output} ({written['surfaces']} surface(s), {written['vertices']} "
+              f"vertices, {written['faces']} triangles, within {written['tolerance']:.3g})")
+        if scene.curves:
+            print(f"note: {output} holds the surfaces only; curves are not meshes")
+        return EXIT_OK
+    if args.tolerance is not None:
+        raise _UserError("--tolerance: used by the mesh exports (.glb .obj .stl .ply) only")
+    if args.output and suffix != ".svg":
+        raise _UserError(f"{args.output}: export writes SVG; name the output file .svg (or "
+                         ".glb, .obj, .stl, .ply: the surfaces as a mesh; for a picture use "
+                         "`splineview render`)")
     output = _output(args, ".svg")
     scene = _scene(args)
+    if getattr(scene, "surfaces", None):
+        print("note: the SVG export draws only the curves; surfaces need a mesh export "
+              "(-o out.glb|.obj|.stl|.ply)")
     write_svg(scene, output, args.size)
     _wrote(output, args.size or scene.size)
     return EXIT_OK
@@ -513,9 +537,13 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     render.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
     render.set_defaults(run=_command_render)
 
-    export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG)")
+    export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG), or "
+                                 "the surfaces as a mesh (.glb .obj .stl .ply)")
     _add_scene(export, optional=False)
-    export.add_argument("-o", "--output", help="SVG file")
+    export.add_argument("-o", "--output", help="SVG file, or a .glb .obj .stl .ply mesh")
+    export.add_argument("--tolerance", type=_positive_float, default=None,
+                        help="meshes: largest chordal distance to the surface, scene units "
+                        "(default 1/1000 of the surfaces' size)")
     export.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
     export.set_defaults(run=_command_export)
 

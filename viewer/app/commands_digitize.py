@@ -171,9 +171,10 @@ def add_parsers(subcommands: Any) -> None:
     simplify.set_defaults(run=command_simplify)
 
     imported = subcommands.add_parser(
-        "import", help="an SVG drawing's paths and shapes as Bezier curves"
+        "import", help="an SVG drawing's paths and shapes as Bezier curves, or a .bpt "
+        "Bezier patch model as a surface"
     )
-    imported.add_argument("drawing", metavar="DRAWING", help="SVG file")
+    imported.add_argument("drawing", metavar="DRAWING", help="SVG file, or .bpt patch model")
     imported.add_argument(
         "--size", type=_size, help="WIDTHxHEIGHT of the scene's picture (default: the SVG's)"
     )
@@ -324,6 +325,8 @@ def command_import(args: argparse.Namespace) -> int:
     from viewer.scene.svg_import import ARC_TOLERANCE_PX, scene_from_svg
 
     output = _output(args.output, args.drawing, ".json")
+    if Path(args.drawing).suffix.lower() == ".bpt":
+        return _import_patches(args, output)
     tolerance = ARC_TOLERANCE_PX if args.arc_tolerance is None else args.arc_tolerance
     scene = scene_from_svg(args.drawing, size=args.size, arc_tolerance=tolerance)
     scene.save(output)
@@ -332,6 +335,37 @@ def command_import(args: argparse.Namespace) -> int:
         f"wrote {output}: {len(scene.curves)} Bezier curve{'s' * (len(scene.curves) != 1)}, "
         f"{keys} keys ({scene.size[0]} × {scene.size[1]})"
     )
+    return EXIT_OK
+
+
+def _import_patches(args: argparse.Namespace, output: str) -> int:
+    """``splineview import model.bpt``: one patch-set surface and a 3D camera framing it."""
+    import numpy as np
+
+    import splines
+    from viewer.scene import Scene, SurfaceSpec
+    from viewer.scene.model import _framing_camera, read_limited
+
+    if args.arc_tolerance is not None:
+        raise ValueError("--arc-tolerance: used by SVG drawings only")
+    source = args.drawing
+    try:
+        text = read_limited(source).decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{source}: not a text file ({error.reason})") from None
+    patches = splines.parse_bpt(text, source)
+    size = tuple(args.size) if args.size else (800, 600)
+    spec = SurfaceSpec("bezier", patches=patches, name=Path(source).stem)
+    camera = _framing_camera(patches.reshape(-1, 3), size)
+    # NB: a model's up axis is not in the file; the teapot's is z, so z is up when the model
+    # is flatter along z than along y, else y.
+    extent = np.ptp(patches.reshape(-1, 3), axis=0)
+    camera.up = (0.0, 0.0, 1.0) if extent[2] <= extent[1] else (0.0, 1.0, 0.0)
+    scene = Scene(size=size, camera=camera, surfaces=[spec])
+    scene.validate(source)
+    scene.save(output)
+    print(f"wrote {output}: 1 surface of {len(patches)} Bezier patches "
+          f"({size[0]} × {size[1]})")
     return EXIT_OK
 
 

@@ -25,7 +25,8 @@ from typing import Any, TextIO
 
 from viewer.scene import Scene
 
-__all__ = ["JointRow", "check", "continuity_report", "format_report", "meets", "summarize"]
+__all__ = ["JointRow", "SeamRow", "check", "continuity_report", "format_report", "meets",
+           "summarize", "surface_report"]
 
 #: Exit codes of :func:`check`.
 EXIT_OK, EXIT_BELOW_MINIMUM = 0, 1
@@ -210,6 +211,7 @@ def check(scene: Scene, file: TextIO | None = None) -> int:
     0
     """
     out = file if file is not None else sys.stdout
+    surfaces_failing = _check_surfaces(scene, out) if getattr(scene, "surfaces", None) else 0
     table: list[JointRow] = []
     summaries: list[str] = []
     failing: dict[int, list[JointRow]] = {}
@@ -222,7 +224,7 @@ def check(scene: Scene, file: TextIO | None = None) -> int:
         below = [row for row in rows if not row.ok]
         if below:
             failing[index] = below
-    if table or not summaries:
+    if (table or not summaries) and (scene.curves or not getattr(scene, "surfaces", None)):
         print(format_report(table), file=out)
     for line in summaries:
         print(line, file=out)
@@ -236,9 +238,128 @@ def check(scene: Scene, file: TextIO | None = None) -> int:
         if len(below) > FIRST_BELOW:
             joints += f" and {len(below) - FIRST_BELOW} more ({len(below)} joints)"
         print(f"{label}: {spec.min_continuity} required, below at joint {joints}", file=out)
-    if failing:
-        print(f"{len(failing)} curve(s) below their minimum continuity", file=out)
+    if failing or surfaces_failing:
+        if failing:
+            print(f"{len(failing)} curve(s) below their minimum continuity", file=out)
+        if surfaces_failing:
+            print(f"{surfaces_failing} surface(s) below their minimum continuity", file=out)
         return EXIT_BELOW_MINIMUM
     required = sum(spec.min_continuity is not None for spec in scene.curves)
     print(f"ok: {required} curve(s) with a minimum continuity, all met", file=out)
+    if getattr(scene, "surfaces", None):
+        required = sum(spec.min_continuity is not None for spec in scene.surfaces)
+        print(f"ok: {required} surface(s) with a minimum continuity, all met", file=out)
     return EXIT_OK
+
+
+# --------------------------------------------------------------------------- surfaces
+
+
+@dataclass(frozen=True)
+class SeamRow:
+    """The seams of one surface of the scene, summed up for ``splineview check``.
+
+    Attributes
+    ----------
+    surface : int
+        Index in ``scene.surfaces``.
+    name : str
+    seams : list of splines.Seam
+        Every seam: inside each net (between its patches, the wrap seam of a closed
+        direction included), and between the patches of a patch set found by shared
+        coordinates (``direction == "set"``).
+    required : str or None
+        The surface's ``min_continuity``.
+    below : list of splines.Seam
+        The seams that do not meet it.
+    """
+
+    surface: int
+    name: str
+    seams: list
+    required: str | None
+    below: list
+
+
+def _seam_meets(required: str | None, seam: Any) -> bool:
+    # NB: the patches of a set have no common parameterization, so a Ck demand on one of
+    # their seams is judged by the geometric order alone.
+    if required is not None and seam.direction == "set":
+        return seam.geometric >= int(required[1:])
+    return meets(required, seam.parametric, seam.geometric)
+
+
+def surface_report(scene: Scene) -> list[SeamRow]:
+    """The seams of every surface (see :class:`SeamRow`), in surface order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from viewer.scene import Scene, SurfaceSpec
+    >>> net = np.random.default_rng(0).random((5, 5, 3))
+    >>> [row.seams[0].geometric for row in surface_report(
+    ...     Scene(surfaces=[SurfaceSpec("b-spline", net)]))]
+    [2]
+    """
+    import splines
+
+    rows = []
+    for index, spec in enumerate(scene.surfaces):
+        surfaces = spec.to_surfaces(scene)
+        seams = [seam for surface in surfaces for seam in surface.continuity()]
+        if len(surfaces) > 1:
+            seams += splines.patch_set_seams(surfaces)
+        below = [seam for seam in seams if not _seam_meets(spec.min_continuity, seam)]
+        rows.append(SeamRow(index, spec.name, seams, spec.min_continuity, below))
+    return rows
+
+
+def _seam_place(seam: Any) -> str:
+    first, second = seam.patches
+    if seam.direction == "set":
+        return f"patches {first[0]}|{second[0]}"
+    return f"{seam.direction} = {seam.index} ({first[0]},{first[1]})|({second[0]},{second[1]})"
+
+
+def _check_surfaces(scene: Scene, out: TextIO) -> int:
+    """Print one table row per surface and the seams below its minimum; count those below."""
+    header = ("surface", "name", "seams", "lowest", "max gap", "max angle", "max G2 mismatch",
+              "worst point", "required", "status")
+    table = [header]
+    failing = 0
+    for row in surface_report(scene):
+        seams = row.seams
+        if not seams:
+            table.append((str(row.surface), row.name or "-", "0", "-", "-", "-", "-", "-",
+                          row.required or "-", "ok" if row.required else ""))
+            continue
+        lowest = min(seams, key=lambda seam: (seam.geometric, seam.parametric))
+        worst = max(seams, key=lambda seam: (seam.gap, seam.angle, seam.mismatch))
+        order = (f"G{lowest.geometric}" if lowest.direction == "set"
+                 else f"{_order('C', lowest.parametric)}/{_order('G', lowest.geometric)}")
+        table.append((
+            str(row.surface), row.name or "-", str(len(seams)), order,
+            f"{max(seam.gap for seam in seams):.3g}",
+            f"{max(seam.angle for seam in seams):.3g}°",
+            f"{max(seam.mismatch for seam in seams):.3g}",
+            "(" + ", ".join(f"{x:.6g}" for x in worst.worst) + ")",
+            row.required or "-",
+            ("ok" if not row.below else "BELOW") if row.required else "",
+        ))
+        if row.below:
+            failing += 1
+    widths = [max(len(line[column]) for line in table) for column in range(len(header))]
+    print("\n".join("  ".join(cell.ljust(width) for cell, width in zip(line, widths, strict=True))
+                    .rstrip() for line in table), file=out)
+    for row in surface_report(scene) if failing else []:
+        if not row.below:
+            continue
+        label = f"surfaces[{row.surface}]" + (f" ({row.name})" if row.name else "")
+        named = ", ".join(
+            f"{_seam_place(seam)}: gap {seam.gap:.3g}, angle {seam.angle:.3g}°, G2 mismatch "
+            f"{seam.mismatch:.3g} at ({', '.join(f'{x:.6g}' for x in seam.worst)})"
+            for seam in row.below[:FIRST_BELOW])
+        more = (f" and {len(row.below) - FIRST_BELOW} more ({len(row.below)} seams)"
+                if len(row.below) > FIRST_BELOW else "")
+        print(f"{label}: {row.required} required, below at {named}{more}", file=out)
+    return failing
