@@ -27,7 +27,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from math import comb
 
 import numpy as np
@@ -469,6 +469,16 @@ def curve_bezier_form(curve) -> tuple[np.ndarray, np.ndarray, bool]:
 # -- the surface ------------------------------------------------------------------------------
 
 
+@lru_cache(maxsize=32)
+def _sample_expansion(per_patch: int, dim: int) -> np.ndarray:
+    """``(dim·4, per_patch·dim)``: an ``(x, b)`` block of control points times it gives the
+    ``per_patch`` samples along v as ``(t, x)`` (``kron`` of the Bernstein rows and I)."""
+    weights = monomial(np.arange(per_patch) / per_patch) @ _BERNSTEIN  # (n, 4)
+    expand = np.einsum("tb,xy->xbty", weights, np.eye(dim)).reshape(dim * 4, per_patch * dim)
+    expand.setflags(write=False)
+    return expand
+
+
 class Surface:
     """A bicubic spline surface: the tensor product of two curve kinds.
 
@@ -550,13 +560,20 @@ class Surface:
                 "end conditions extrapolate the weights); use other weights or closed/open ends"
             )
         self._homogeneous.setflags(write=False)
-        # Power coefficients per patch: A = M_B · B · M_Bᵀ (row a multiplies u^(3-a)).
-        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-            self._power = np.einsum("ap,ijpqx,bq->ijabx", BEZIER, self._homogeneous, BEZIER)
-        self._power.setflags(write=False)
         self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
 
     # -- the data ---------------------------------------------------------------------------
+
+    @cached_property
+    def _power(self) -> np.ndarray:
+        """Power coefficients per patch, ``A = M_B · B · M_Bᵀ`` (``[i, j, a, b]`` multiplies
+        ``u^(3-a) v^(3-b)``), made on first evaluation (sampling does not need them)."""
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            along_u = np.tensordot(BEZIER, self._homogeneous, axes=(1, 2))  # (a, i, j, q, x)
+            power = np.tensordot(along_u, BEZIER, axes=(3, 1))  # (a, i, j, x, b)
+        power = np.ascontiguousarray(power.transpose(1, 2, 0, 4, 3))
+        power.setflags(write=False)
+        return power
 
     @property
     def patches(self) -> tuple[int, int]:
@@ -761,20 +778,29 @@ class Surface:
 
         n = _validate.positive_integer(per_patch, "per_patch")
         pu, pv = self.patches
-        h = self._homogeneous  # (pu, pv, 4, 4, D)
+        rational = self.weights is not None
+        # NB: polynomial patches skip the weight coordinate (a quarter less to move).
+        h = self._homogeneous if rational else self._homogeneous[..., :3]  # (pu, pv, 4, 4, D)
         d = h.shape[-1]
-        weights = monomial(np.arange(n) / n) @ _BERNSTEIN  # (n, 4)
-        # Along u: rows i*n + s for s < n, then the last patch's end row.
-        rows = np.empty((pu * n + 1, pv, 4, d))
-        first = np.tensordot(weights, h, axes=(1, 2))  # (n, pu, pv, 4, D)
-        rows[:-1] = first.transpose(1, 0, 2, 3, 4).reshape(pu * n, pv, 4, d)
-        rows[-1] = h[-1, :, 3]
-        grid = np.empty((pu * n + 1, pv * n + 1, d))
-        second = np.tensordot(rows, weights, axes=(2, 1))  # (R, pv, D, n)
-        grid[:, :-1] = second.transpose(0, 1, 3, 2).reshape(pu * n + 1, pv * n, d)
-        grid[:, -1] = rows[:, -1, 3]
-        if self.weights is None:
-            return grid[..., :3].copy()
+        weights = monomial(np.arange(n) / n) @ _BERNSTEIN  # (n, 4) Bernstein rows
+        rows_count = pu * n + 1
+        # Along u, one product per patch row: rows[i*n + s] = W[s] · B[i] over a, laid out
+        # (j, x, b) so the second step is one plain matrix product.
+        by_a = np.ascontiguousarray(h.transpose(0, 2, 1, 4, 3)).reshape(pu, 4, pv * d * 4)
+        rows = np.empty((rows_count, pv * d * 4))
+        np.matmul(weights, by_a, out=rows[:-1].reshape(pu, n, pv * d * 4))
+        rows[-1] = by_a[-1, 3]
+        # Along v: each (row, patch column)'s (x, b) block times kron(Wᵀ, I_D), laid out
+        # (t, x): the samples land in their final order, one GEMM for the whole grid.
+        expand = _sample_expansion(n, d)  # (d * 4, n * d)
+        grid = np.empty((rows_count, pv * n + 1, d))
+        body = np.lib.stride_tricks.as_strided(
+            grid, shape=(rows_count, pv, n * d),
+            strides=(grid.strides[0], n * d * grid.itemsize, grid.itemsize))
+        np.matmul(rows.reshape(rows_count, pv, d * 4), expand, out=body)
+        grid[:, -1] = rows.reshape(rows_count, pv, d, 4)[:, -1, :, 3]
+        if not rational:
+            return grid
         return grid[..., :3] / grid[..., 3:]
 
     def isocurve(self, direction: str, t: float):
