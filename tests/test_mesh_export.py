@@ -84,7 +84,15 @@ def test_paraboloid_mesh_vertical_distance_bounds_the_chordal_error():
     assert (inside[:, 2] - (inside[:, :2] ** 2).sum(1)).max() <= 1e-3  # chords lie above
 
 
-def _boundary_loops(faces: np.ndarray) -> int:
+def _boundary_loops(faces: np.ndarray, vertices: np.ndarray | None = None) -> int:
+    """Open boundary loops of a mesh; with ``vertices``, welded by position first (vertices
+    kept apart for their normals, at a crease or a cone tip, are not holes)."""
+    if vertices is not None:
+        scale = np.ptp(vertices, axis=0).max()
+        _, weld = np.unique(np.round(vertices / (1e-9 * scale)), axis=0, return_inverse=True)
+        faces = weld.reshape(-1)[faces]
+        faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
+                      & (faces[:, 2] != faces[:, 0])]
     edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
     unique, counts = np.unique(edges, axis=0, return_counts=True)
     open_edges = unique[counts == 1]
@@ -103,7 +111,7 @@ def test_teapot_patch_set_mesh_is_crack_free_but_for_its_open_ends(shared_data):
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-12)
     # the spout's tip and base and the handle's two ends; any crack would add loops.
     # NB: the lid's rim and the body's are separate loops too in Newell's data.
-    assert _boundary_loops(mesh.faces) == 6
+    assert _boundary_loops(mesh.faces, mesh.vertices) == 6
 
 
 def _run(argv: list[str], capsys) -> tuple[int, str, str]:

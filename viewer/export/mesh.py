@@ -199,20 +199,31 @@ def surface_mesh(surfaces: sp.Surface | list[sp.Surface], tolerance: float) -> M
                 max(part[3] for part in parts))
 
 
+#: Coincident vertices whose normals differ by more than this stay apart (a crease).
+CREASE_DEGREES = 20.0
+
+
 def _merge(vertices: np.ndarray, normals: np.ndarray, faces: np.ndarray, distance: float):
-    """Vertices within ``distance`` merged (a patch set's shared edges), normals averaged
-    where the sides agree (a smooth seam) and kept apart where they do not (a crease)."""
+    """Vertices within ``distance`` merged (a patch set's shared edges), their normals
+    averaged; where the sides' normals differ by more than :data:`CREASE_DEGREES` (a
+    crease) the vertices stay apart, each with its own normal."""
     key = np.round(vertices / distance).astype(np.int64)
-    # NB: normals split merged vertices along creases: the key includes the normal's octant
-    # on a coarse grid, so a G1 seam shares vertices and a sharp edge keeps both.
-    nkey = np.round(normals * 4).astype(np.int64)
-    combined = np.concatenate([key, nkey], axis=1)
-    _, first, inverse = np.unique(combined, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    merged_normals = np.zeros((len(first), 3))
-    np.add.at(merged_normals, inverse, normals)
-    merged_normals /= np.linalg.norm(merged_normals, axis=1, keepdims=True)
-    return vertices[first], merged_normals, inverse[faces]
+    _, first, group = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    group = group.reshape(-1)
+    mean = np.zeros((len(first), 3))
+    np.add.at(mean, group, normals)
+    length = np.linalg.norm(mean, axis=1, keepdims=True)
+    mean = np.divide(mean, length, out=np.zeros_like(mean), where=length > 0)
+    agree = np.einsum("ij,ij->i", normals, mean[group]) >= np.cos(np.radians(CREASE_DEGREES))
+    crease = np.zeros(len(first), dtype=bool)
+    np.logical_or.at(crease, group, ~agree)
+    # Vertices of a crease group keep an index of their own, after the merged ones.
+    apart = crease[group]
+    index = group.copy()
+    index[apart] = len(first) + np.arange(int(apart.sum()))
+    merged_vertices = np.concatenate([vertices[first], vertices[apart]])
+    merged_normals = np.concatenate([mean, normals[apart]])
+    return merged_vertices, merged_normals, index[faces]
 
 
 def default_tolerance(scene: Any) -> float:
@@ -263,6 +274,12 @@ def write_mesh(scene: Any, path: str | os.PathLike[str], tolerance: float | None
     meshes = scene_meshes(scene, tolerance)
     if not meshes:
         raise ValueError(f"{name}: the scene has no surfaces to export as a mesh")
+    tiny = float(np.finfo(np.float32).tiny)
+    for _, _, mesh in meshes:
+        # NB: the files are float32: values below its smallest normal number become zero
+        # (a normal's 1e-40 component is rounding, not geometry).
+        for array in (mesh.vertices, mesh.normals):
+            array[np.abs(array) < tiny] = 0.0
     objects = []
     for label, color, mesh in meshes:
         rgba = [round(255 * c) for c in parse_color(color)]
