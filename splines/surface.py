@@ -281,6 +281,8 @@ class Seam:
     worst: tuple[float, float, float]
 
     def __str__(self) -> str:
+        if self.direction == "set":  # independent patches: no common parameterization
+            return f"G{self.geometric}"
         return f"C{self.parametric}/G{self.geometric}"
 
 
@@ -986,7 +988,7 @@ def patch_set_seams(surfaces: list[Surface], tolerance: float | None = None) -> 
     >>> a = sp.Surface("bezier", np.dstack([x, y, 0 * x]))
     >>> b = sp.Surface("bezier", np.dstack([x + 1, y, 0 * x]))
     >>> [str(s) for s in patch_set_seams([a, b])]
-    ['C-1/G2']
+    ['G2']
     """
     if not surfaces:
         return []

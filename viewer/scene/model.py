@@ -449,8 +449,8 @@ class SurfaceSpec:
     Examples
     --------
     >>> import numpy as np
-    >>> net = np.dstack(np.mgrid[0:4, 0:4] + [np.zeros((4, 4))])
-    >>> patches, weights = SurfaceSpec(net=net).bezier_patches()
+    >>> x, y = np.mgrid[0:4, 0:4].astype(float)
+    >>> patches, weights = SurfaceSpec(net=np.dstack([x, y, x * y])).bezier_patches()
     >>> patches.shape, weights is None
     ((1, 4, 4, 3), True)
     """
