@@ -55,6 +55,7 @@ from .surgery import (
     to_bezier_spline,
     to_hermite,
 )
+from .tessellate import Mesh, surface_mesh
 
 __all__ = [
     "BEZIER",
@@ -66,6 +67,7 @@ __all__ = [
     "KindInfo",
     "POWER_TO_BEZIER",
     "BSpline",
+    "Mesh",
     "RationalBezierCurve",
     "Seam",
     "Surface",
@@ -79,6 +81,7 @@ __all__ = [
     "read_bpt",
     "revolve",
     "surface_kinds",
+    "surface_mesh",
     "sweep",
     "BezierSpline",
     "CardinalSpline",
