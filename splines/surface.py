@@ -307,22 +307,23 @@ def _shape_tensor(su, sv, suu, suv, svv, normal):
     return jac @ middle @ np.swapaxes(jac, -1, -2)
 
 
-def _compare_sides(left: dict, right: dict, scale: float, cross=None):
-    """Gap, angle, curvature mismatch and worst point between two sides' samples.
+def _compare_sides(left: dict, right: dict, scale: float, cross=None) -> list[tuple]:
+    """Continuity of many seams at once, from two sides' samples along each.
 
-    Each side has ``p, su, sv, suu, suv, svv, n`` at matching seam points. ``cross`` names
-    the cross-seam derivative keys ``(first, second)`` for C1 / C2 (interior seams only).
+    Each side has ``p, su, sv, suu, suv, svv, n``, each ``(seams, samples, 3)``, at matching
+    seam points. ``cross`` names the cross-seam derivative keys ``(first, second)`` for C1 /
+    C2 (interior seams only). Returns per seam ``(parametric, geometric, gap, angle,
+    mismatch, worst)``: the fields of :class:`Seam` after its place.
     """
-    gap = np.linalg.norm(left["p"] - right["p"], axis=-1)
-    dots = np.abs(np.einsum("...i,...i", left["n"], right["n"]))
-    angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(left["n"], right["n"]), axis=-1), dots))
-    sign = np.sign(np.einsum("...i,...i", left["n"], right["n"]))
-    sign = np.where(sign == 0, 1.0, sign)
+    gap = np.linalg.norm(left["p"] - right["p"], axis=-1)  # (seams, samples)
+    dots = np.einsum("...i,...i", left["n"], right["n"])
+    angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(left["n"], right["n"]), axis=-1),
+                                  np.abs(dots)))
+    sign = np.where(dots < 0, -1.0, 1.0)
     wl = _shape_tensor(left["su"], left["sv"], left["suu"], left["suv"], left["svv"], left["n"])
-    wr = _shape_tensor(
-        right["su"], right["sv"], right["suu"], right["suv"], right["svv"], right["n"]
-    )
-    mismatch = np.linalg.norm(wl - sign[:, None, None] * wr, axis=(-1, -2))
+    wr = _shape_tensor(right["su"], right["sv"], right["suu"], right["suv"], right["svv"],
+                       right["n"])
+    mismatch = np.linalg.norm(wl - sign[..., None, None] * wr, axis=(-1, -2))
     tol = 1e-9 * scale
     atol = 1e-6  # degrees
     # NB: curvature in 1/units; relative to the larger of the two and the size's inverse.
@@ -330,35 +331,28 @@ def _compare_sides(left: dict, right: dict, scale: float, cross=None):
         np.maximum(np.linalg.norm(wl, axis=(-1, -2)), np.linalg.norm(wr, axis=(-1, -2))),
         1.0 / scale,
     )
-    geometric = -1
-    if gap.max() <= tol:
-        geometric = 0
-        if angle.max() <= atol:
-            geometric = 1
-            if np.all(mismatch <= ctol):
-                geometric = 2
-    parametric = -1
-    if cross is not None and gap.max() <= tol:
-        parametric = 0
+    g0 = gap.max(axis=1) <= tol
+    g1 = g0 & (angle.max(axis=1) <= atol)
+    g2 = g1 & np.all(mismatch <= ctol, axis=1)
+    geometric = np.where(g2, 2, np.where(g1, 1, np.where(g0, 0, -1)))
+    parametric = np.full(len(gap), -1)
+    if cross is not None:
         first, second = cross
-        d1 = np.linalg.norm(left[first] - right[first], axis=-1)
-        if d1.max() <= tol:
-            parametric = 1
-            d2 = np.linalg.norm(left[second] - right[second], axis=-1)
-            if d2.max() <= tol:
-                parametric = 2
+        c1 = g0 & (np.linalg.norm(left[first] - right[first], axis=-1).max(axis=1) <= tol)
+        c2 = c1 & (np.linalg.norm(left[second] - right[second], axis=-1).max(axis=1) <= tol)
+        parametric = np.where(c2, 2, np.where(c1, 1, np.where(g0, 0, -1)))
         # NB: as for curves, C^k with regular partials is G^k; the measures' rounding on an
         # ill-conditioned tangent plane must not report less.
-        geometric = max(geometric, parametric)
+        geometric = np.maximum(geometric, parametric)
     # The worst point: where the highest failing measure is largest.
-    if geometric < 0:
-        k = int(np.argmax(gap))
-    elif geometric < 1:
-        k = int(np.argmax(angle))
-    else:
-        k = int(np.argmax(mismatch / ctol))
-    worst = tuple(float(x) for x in left["p"][k])
-    return parametric, geometric, float(gap.max()), float(angle.max()), float(mismatch.max()), worst
+    measure = np.where((geometric < 0)[:, None], gap,
+                       np.where((geometric < 1)[:, None], angle, mismatch / ctol))
+    worst = left["p"][np.arange(len(gap)), np.argmax(measure, axis=1)]
+    return [
+        (int(c), int(g), float(a), float(b), float(m), tuple(float(x) for x in w))
+        for c, g, a, b, m, w in zip(parametric, geometric, gap.max(axis=1), angle.max(axis=1),
+                                    mismatch.max(axis=1), worst, strict=True)
+    ]
 
 
 class RationalBezierCurve:
@@ -898,19 +892,18 @@ class Surface:
                 left = self._side(flat[1], flat[2], flat[0], ones)
                 right = self._side(flat[1], flat[2], flat[3], zeros)
                 cross = ("sv", "svv")
-            per = _SEAM_SAMPLES
-            for n_edge, edge in enumerate(edges):
-                for j in range(other):
-                    start = (n_edge * other + j) * per
-                    sl = slice(start, start + per)
-                    ls = {key: value[sl] for key, value in left.items()}
-                    rs = {key: value[sl] for key, value in right.items()}
-                    result = _compare_sides(ls, rs, self._scale, cross)
-                    if direction == "u":
-                        pair = ((int((edge - 1) % count), j), (edge, j))
-                    else:
-                        pair = ((j, int((edge - 1) % count)), (j, edge))
-                    seams.append(Seam(direction, edge, pair, *result))
+            shape = (len(edges) * other, _SEAM_SAMPLES)
+            results = _compare_sides(
+                {key: value.reshape(shape + value.shape[1:]) for key, value in left.items()},
+                {key: value.reshape(shape + value.shape[1:]) for key, value in right.items()},
+                self._scale, cross)
+            for (n_edge, j), result in zip(
+                    ((n, j) for n in range(len(edges)) for j in range(other)), results,
+                    strict=True):
+                edge = edges[n_edge]
+                before = int((edge - 1) % count)
+                pair = ((before, j), (edge, j)) if direction == "u" else ((j, before), (j, edge))
+                seams.append(Seam(direction, edge, pair, *result))
         return seams
 
     def __repr__(self) -> str:
@@ -1041,6 +1034,7 @@ def patch_set_seams(surfaces: list[Surface], tolerance: float | None = None) -> 
                     iu = np.full(w.shape, edge[1])
                     iv = np.full(w.shape, edge[2])
                     sides.append(surface._side(iu, s, iv, t))
-                result = _compare_sides(sides[0], sides[1], scale, None)
+                one = [{key: value[None] for key, value in side.items()} for side in sides]
+                result = _compare_sides(one[0], one[1], scale, None)[0]
                 seams.append(Seam("set", 0, ((a[0], a[1], a[2]), (b[0], b[1], b[2])), *result))
     return seams
