@@ -571,6 +571,14 @@ class Surface:
         power.setflags(write=False)
         return power
 
+    @cached_property
+    def _patch_scale(self) -> np.ndarray:
+        """``(pu, pv)``: each patch's size (its Bezier points' largest extent), or the
+        net's for a patch collapsed to a point."""
+        points = self.to_bezier().reshape(*self.patches, 16, 3)
+        size = np.ptp(points, axis=2).max(axis=-1)
+        return np.where(size > 0, size, self._scale)
+
     @property
     def patches(self) -> tuple[int, int]:
         """``(pu, pv)``: patches along u and along v."""
@@ -688,7 +696,9 @@ class Surface:
         """
         partials = self._partials(iu, su, iv, sv, order, order)
         cross = np.cross(partials[1][0], partials[0][1])
-        scale2 = self._scale * self._scale
+        # NB: relative to each patch's own size, so a small patch of a big net is not taken
+        # for a degenerate one.
+        scale2 = self._patch_scale[iu, iv] ** 2
         bad = np.linalg.norm(cross, axis=-1) <= _DEGENERATE * scale2
         for step in _NUDGES:
             if not bad.any():
@@ -702,14 +712,14 @@ class Surface:
                     if k + m:
                         partials[k][m][idx] = moved[k][m]
             cross[idx] = np.cross(moved[1][0], moved[0][1])
-            bad[idx] = np.linalg.norm(cross[idx], axis=-1) <= _DEGENERATE * scale2
+            bad[idx] = np.linalg.norm(cross[idx], axis=-1) <= _DEGENERATE * scale2[idx]
         if bad.any():
             idx = np.flatnonzero(bad)
             corners = self.to_bezier()[iu[idx], iv[idx]]
             diagonal = np.cross(
                 corners[:, 3, 3] - corners[:, 0, 0], corners[:, 3, 0] - corners[:, 0, 3]
             )
-            still = np.linalg.norm(diagonal, axis=-1) <= _DEGENERATE * scale2
+            still = np.linalg.norm(diagonal, axis=-1) <= _DEGENERATE * scale2[idx]
             diagonal[still] = (0.0, 0.0, 1.0)
             cross[idx] = diagonal
         normal = cross / np.linalg.norm(cross, axis=-1, keepdims=True)

@@ -468,3 +468,22 @@ def test_cone_apex_normals_are_each_meridians_limit():
     radial = point[:, :2] / np.linalg.norm(point[:, :2], axis=1, keepdims=True)
     expected = np.column_stack([radial, np.ones(len(v))]) / np.sqrt(2)
     np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", n, expected)), 1.0, atol=1e-6)
+
+
+def test_a_small_patch_of_a_large_net_is_not_taken_for_a_degenerate_one():
+    # patch (0, 0): the paraboloid z = (x² + y²) / s shrunk to size s; patch (0, 1) reaches
+    # a thousand units away. Degeneracy is judged per patch, so the small one keeps its
+    # own normals.
+    s = 1e-6
+    c = np.array([1.0, -1.0 / 3.0, -1.0 / 3.0, 1.0])
+    x = -1.0 + 2.0 * np.arange(4) / 3.0
+    xx, yy = np.meshgrid(x, x, indexing="ij")
+    small = np.dstack([s * xx, s * yy, s * (c[:, None] + c[None, :])])
+    far = small[:, 3:4] + np.array([[[0.0, 300.0, 0.0], [0.0, 600.0, 50.0], [0.0, 1e3, 0.0]]])
+    net = np.concatenate([small, far], axis=1)
+    surface = sp.Surface("bezier", net)
+    u, v = np.meshgrid(np.linspace(0.1, 0.9, 5), np.linspace(0.1, 0.9, 5), indexing="ij")
+    p = surface.evaluate(u, v)
+    expected = np.dstack([-2 * p[..., 0] / s, -2 * p[..., 1] / s, np.ones_like(u)])
+    expected /= np.linalg.norm(expected, axis=-1, keepdims=True)
+    np.testing.assert_allclose(surface.normal(u, v), expected, atol=1e-9)
