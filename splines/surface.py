@@ -827,17 +827,15 @@ class Surface:
 
         if direction not in ("u", "v"):
             raise ValueError(f'direction: expected "u" or "v", got {direction!r}')
-        along = 0 if direction == "u" else 1
-        if along == 1:
-            _, (_, _, index, local) = self._locate(0.0, t)
-        else:
-            _, (index, local, _, _) = self._locate(t, 0.0)
-        bern = (monomial(local) @ _BERNSTEIN)[0]  # (4,)
         h = self._homogeneous
-        if along == 0:
+        if direction == "u":
+            _, (index, local, _, _) = self._locate(t, 0.0)
+            bern = (monomial(local) @ _BERNSTEIN)[0]  # (4,): the Bernstein weights at t
             line = np.einsum("a,jabx->jbx", bern, h[index[0]])  # (pv, 4, D)
             closed = self.closed[1]
         else:
+            _, (_, _, index, local) = self._locate(0.0, t)
+            bern = (monomial(local) @ _BERNSTEIN)[0]
             line = np.einsum("b,iabx->iax", bern, h[:, index[0]])  # (pu, 4, D)
             closed = self.closed[0]
         points = line[:, :3].reshape(-1, line.shape[-1])
