@@ -308,14 +308,18 @@ class ImGuiLayer:
 
     def key(self, code: int, down: bool, mods: int) -> None:
         """A glfw key event: modifiers first, then the key (``mods`` are glfw's bits)."""
+        self.modifiers(mods)
+        key = self._keys.get(code)
+        if key is not None:
+            self._use().add_key_event(key, bool(down))
+
+    def modifiers(self, mods: int) -> None:
+        """The modifier keys held (glfw's bits), e.g. with a key ImGui does not get."""
         io = self._use()
         io.add_key_event(imgui.Key.mod_shift, bool(mods & 1))
         io.add_key_event(imgui.Key.mod_ctrl, bool(mods & 2))
         io.add_key_event(imgui.Key.mod_alt, bool(mods & 4))
         io.add_key_event(imgui.Key.mod_super, bool(mods & 8))
-        key = self._keys.get(code)
-        if key is not None:
-            io.add_key_event(key, bool(down))
 
     def char(self, codepoint: int) -> None:
         self._use().add_input_character(int(codepoint))
@@ -357,9 +361,40 @@ class ImGuiLayer:
 
     @property
     def wants_keyboard(self) -> bool:
-        """A text field is being edited (or a modal is open): keys go to ImGui only."""
-        io = self._use()
-        return bool(io.want_capture_keyboard or io.want_text_input) or self.modal_open
+        """A widget is active (a text field being typed in, a slider held) or a modal is
+        open, as of the last frame: keys go to ImGui only."""
+        return self.item_active or self.modal_open
+
+    @property
+    def text_field_active(self) -> bool:
+        """A text or number field is being typed in (as of the last frame)."""
+        imgui.set_current_context(self.context)
+        g = imgui.get_current_context()
+        return g.active_id != 0 and g.input_text_state.id_ == g.active_id
+
+    @property
+    def next_event_id(self) -> int:
+        """The id ImGui gives the next input event it queues (ids count up from 1)."""
+        imgui.set_current_context(self.context)
+        return int(imgui.get_current_context().input_events_next_event_id)
+
+    @property
+    def queued_events(self) -> int:
+        """Input events given to ImGui that it has not processed yet.
+
+        NB: ImGui trickles its queue (``io.config_input_trickle_event_queue``): a frame
+        takes at most one change of each key or button, and no text after a key change,
+        so typed text takes a few frames per letter. Frames must go on while this is
+        non-zero, or the rest waits for the next event.
+        """
+        imgui.set_current_context(self.context)
+        return int(imgui.get_current_context().input_events_queue.size())
+
+    def processed(self, event_id: int) -> bool:
+        """Whether ImGui has processed every event queued before id ``event_id`` (a value
+        of :attr:`next_event_id` read earlier); the widgets of the frame that processed
+        them have run."""
+        return self.next_event_id - self.queued_events >= event_id
 
     @property
     def item_active(self) -> bool:
@@ -379,6 +414,13 @@ class ImGuiLayer:
                                                     framebuffer_size[1] / h)
         io.delta_time = float(min(max(seconds, 1e-4), 1.0))
         imgui.new_frame()
+
+    def end_frame_undrawn(self) -> None:
+        """End the frame without drawing it (its input is processed, its widgets ran);
+        textures ImGui asked for are still made."""
+        self._use()
+        imgui.render()
+        self.renderer.update_textures()
 
     def render(self, framebuffer_size: tuple[int, int]) -> int:
         """End the frame and draw it; the number of draw calls."""

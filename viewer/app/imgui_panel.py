@@ -97,6 +97,13 @@ class Panel:
         self._prompt: Any = None          # the prompt the open popup shows
         self._path_text = ""
         self._focus_path = False
+        self._field_frames = 0            # frames left for the path field to take focus
+
+    @property
+    def awaiting_field(self) -> bool:
+        """A question with a file-name field was just opened and the field has not taken
+        the keyboard yet (it does a frame or two later): keys typed now are for it."""
+        return self._field_frames > 0
 
     # ------------------------------------------------------------------ helpers
 
@@ -432,7 +439,10 @@ class Panel:
                 self._path_text = (os.fspath(path) + os.sep if prompt.kind == "open"
                                    and path.is_dir() else os.fspath(path))
                 self._focus_path = True
+                self._field_frames = 10 if prompt.kind in ("save_as", "open") else 0
                 imgui.open_popup("###prompt")
+            else:
+                self._field_frames = 0
         if prompt is None:
             if imgui.is_popup_open("###prompt"):
                 # Answered elsewhere (a key, a script): close the popup too, or the modal
@@ -480,6 +490,7 @@ class Panel:
         entered, self._path_text = imgui.input_text(
             "##path", self._path_text, imgui.InputTextFlags_.enter_returns_true)
         self._track("prompt:path")
+        self._field_frames = 0 if imgui.is_item_active() else max(self._field_frames - 1, 0)
         if prompt.kind == "open":
             text = Path(os.path.expanduser(self._path_text or "."))
             folder = text if self._path_text.endswith(os.sep) or text.is_dir() else text.parent

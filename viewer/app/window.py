@@ -36,6 +36,7 @@ Example
 
 from __future__ import annotations
 
+import collections
 import copy
 import ctypes
 import json
@@ -44,6 +45,7 @@ import sys
 import time
 import traceback
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -126,6 +128,18 @@ def gl_object_counts(highest_name: int = 4096) -> dict[str, int]:
     return counts
 
 
+@dataclass(frozen=True)
+class _KeyEvent:
+    """A glfw key (``code``, ``action``, ``mods``) or character (``codepoint``) event,
+    with the ImGui event id it waits for (:meth:`Window._dispatch_keys`)."""
+
+    barrier: int
+    code: int = 0
+    action: int = 0
+    mods: int = 0
+    codepoint: int | None = None
+
+
 class _Log:
     def __init__(self, path: str | None) -> None:
         self.path = path
@@ -184,9 +198,16 @@ class Window:
     >>> window.run()                       # doctest: +SKIP
     """
 
-    #: Frames drawn after each event: ImGui takes at most one press or release of a
-    #: button per frame (its input queue trickles), and hover changes show a frame later.
+    #: Frames drawn after each event (hover changes show a frame later); frames also go
+    #: on while ImGui's input queue or the key inbox holds anything.
     FRAMES_AFTER_EVENT = 3
+    #: ImGui frames a key waits for a question to show (or its field to take the
+    #: keyboard) before it goes to ImGui anyway.
+    MAX_WAIT_FRAMES = 30
+    #: At most this many undrawn ImGui frames, and this many seconds of them, before a
+    #: drawn frame (:meth:`_ui_frames_until_caught_up`).
+    MAX_UNDRAWN_FRAMES = 64
+    UNDRAWN_SECONDS = 0.05
 
     def __init__(self, scene: Scene, path: str | os.PathLike[str] | None = None, *,
                  title: str | None = None, visible: bool = True, panel: bool = True) -> None:
@@ -236,6 +257,12 @@ class Window:
         self._dirty = True
         self._ui_frames = self.FRAMES_AFTER_EVENT
         self._press_owner: dict[int, str] = {}
+        self._inbox: collections.deque[_KeyEvent] = collections.deque()
+        self._floor = 0          # keys wait until ImGui has processed events before this id
+        self._ui_time = time.perf_counter()
+        self._waited = 0
+        self._ends_typing = frozenset({glfw.KEY_ENTER, glfw.KEY_KP_ENTER, glfw.KEY_ESCAPE,
+                                       glfw.KEY_TAB})
         self.clock = _FrameClock()
         self.frames = 0
         self._last_time = time.perf_counter()
@@ -314,25 +341,23 @@ class Window:
                 return
             editor.scroll(x, y, dy)
 
+        # Keys and characters wait in the inbox until ImGui has processed every event
+        # that came before them (:meth:`_dispatch_keys` decides who gets each).
         def key(_window: Any, code: int, _scancode: int, action: int, mods: int) -> None:
             event()
-            if ui is not None:
-                ui.key(code, action != glfw.RELEASE, mods)
-            if action not in (glfw.PRESS, glfw.REPEAT) or code not in _key_names():
-                return
-            name = _key_names()[code]
-            if ui is not None and ui.wants_keyboard:
-                binding = keymap.lookup(name, mods)
-                if binding is None or binding.action not in keymap.WINDOW_ACTIONS:
-                    return
-            editor.key(name, mods)
-            if editor.close_requested:
-                glfw.set_window_should_close(self.handle, True)
+            self._inbox.append(_KeyEvent(self._barrier(), code, action, mods))
 
         def char(_window: Any, codepoint: int) -> None:
-            if ui is not None:
-                event()
-                ui.char(codepoint)
+            event()
+            self._inbox.append(_KeyEvent(self._barrier(), codepoint=codepoint))
+
+        def close(_window: Any) -> None:
+            # The close button asks as Ctrl+Q does while there are unsaved edits.
+            event()
+            if not editor.close_requested:
+                glfw.set_window_should_close(self.handle, False)
+                editor.request_close()
+                self._close_if_requested()
 
         def focus(_window: Any, focused: int) -> None:
             if ui is not None:
@@ -352,8 +377,83 @@ class Window:
         glfw.set_window_focus_callback(self.handle, focus)
         glfw.set_framebuffer_size_callback(self.handle, resized)
         glfw.set_window_size_callback(self.handle, resized)
+        glfw.set_window_close_callback(self.handle, close)
         # NB: keep them alive
-        self._callbacks = (cursor, button, scroll, key, char, focus, resized)
+        self._callbacks = (cursor, button, scroll, key, char, focus, resized, close)
+
+    def _barrier(self) -> int:
+        """The id of the next ImGui input event: a key arriving now must wait until ImGui
+        has processed every event before it."""
+        return 0 if self.ui is None else self.ui.next_event_id
+
+    def _close_if_requested(self) -> None:
+        if self.editor.close_requested:
+            self._glfw.set_window_should_close(self.handle, True)
+
+    def _key_owner(self) -> str:
+        """Who gets the next key: ``"ui"`` (a widget is active or a modal question is
+        open), ``"wait"`` (the editor asked a question that the panel shows on its next
+        frame, or its file-name field is about to take the keyboard) or ``"editor"``."""
+        ui = self.ui
+        if ui is None:
+            return "editor"
+        if self.panel is not None and self.panel.awaiting_field:
+            return "wait"
+        if ui.wants_keyboard:
+            return "ui"
+        if self.editor.prompt is not None:
+            return "wait"
+        return "editor"
+
+    def _dispatch_keys(self) -> None:
+        """Hand the inbox's keys and characters to ImGui or the editor, in order.
+
+        Each waits until ImGui has processed every event before it (a click into a text
+        field, an Enter that closed one), so who owns the keyboard is known: keys typed
+        into a field or a question go to ImGui alone and never reach the shortcuts; the
+        others go to the editor alone (so Tab switches the view and never moves ImGui's
+        focus into a field). Releases, modifiers and keys no shortcut uses (Enter, arrows,
+        Home ...) always go to ImGui, so it never holds a key down. After Enter, Escape
+        or Tab given to ImGui the rest waits again: they end or move the typing.
+        """
+        glfw, ui, editor = self._glfw, self.ui, self.editor
+        names = _key_names()
+        while self._inbox:
+            item = self._inbox[0]
+            if ui is not None and not ui.processed(max(item.barrier, self._floor)):
+                return
+            owner = self._key_owner()
+            if owner == "wait":
+                self._waited += 1
+                if self._waited < self.MAX_WAIT_FRAMES:
+                    return
+                owner = "ui"          # never hold the keyboard back for good
+            self._waited = 0
+            self._inbox.popleft()
+            self._dirty = True
+            self._ui_frames = self.FRAMES_AFTER_EVENT
+            if item.codepoint is not None:
+                if owner == "ui":
+                    ui.char(item.codepoint)
+                continue
+            down = item.action != glfw.RELEASE
+            name = names.get(item.code) if down else None
+            binding = keymap.lookup(name, item.mods) if name is not None else None
+            chord = binding is not None and binding.action in keymap.WINDOW_ACTIONS
+            if ui is not None and (name is None or (owner == "ui" and not chord)):
+                ui.key(item.code, down, item.mods)
+                if down and item.code in self._ends_typing:
+                    self._floor = ui.next_event_id
+                    return
+                continue
+            if name is None:
+                continue
+            editor.key(name, item.mods)
+            self._close_if_requested()
+
+    def _input_pending(self) -> bool:
+        """Keys in the inbox, or events ImGui has still to process: keep drawing frames."""
+        return bool(self._inbox) or (self.ui is not None and self.ui.queued_events > 0)
 
     def _mods(self) -> int:
         glfw, handle = self._glfw, self.handle
@@ -404,8 +504,9 @@ class Window:
         """Draw one frame (if the window is not minimized) and swap; False if skipped."""
         glfw, editor = self._glfw, self.editor
         began = time.perf_counter()
+        self._dispatch_keys()
         editor.tick(began - self._last_time)
-        seconds, self._last_time = began - self._last_time, began
+        self._last_time = began
         size = tuple(int(v) for v in glfw.get_framebuffer_size(self.handle))
         if min(size) <= 0:
             return False
@@ -413,16 +514,7 @@ class Window:
             editor.resize(glfw.get_window_size(self.handle), size)
         if self.ui is not None:
             # NB: the panel first: what its widgets change is drawn in this same frame.
-            self.ui.new_frame(editor.window_size, size, seconds)
-            try:
-                self.panel.draw(editor, self.clock.rate, self.clock.frame_ms)
-            except Exception as error:  # noqa: BLE001
-                # NB: a bug in the panel must not close the window (and lose the edits).
-                if repr(error) not in self._panel_errors:     # once each, not per frame
-                    self._panel_errors.add(repr(error))
-                    traceback.print_exc()
-                    self.log.write(event="panel_error", error=repr(error))
-                editor.report_error(f"panel: {type(error).__name__}: {error}")
+            self._ui_frames_until_caught_up(size, began)
         target = self._framebuffer(size)
         target.use()
         # NB: the renderer keeps every curve in one batch across frames; the editor's
@@ -446,6 +538,43 @@ class Window:
         if self.log.path and self.panel is not None:
             self._log_changes("widgets", self.panel.widgets, frame=self.frames)
         return True
+
+    def _ui_frames_until_caught_up(self, size: tuple[int, int], began: float) -> None:
+        """Begin this frame's ImGui frame and build the panel, after as many undrawn ImGui
+        frames as it takes to process the input waiting for it.
+
+        NB: ImGui trickles its input queue, a few events a frame (one letter of typed
+        text, one press or release of a button), so that widgets see each change;
+        typing 30 letters would take 30 drawn frames, seconds on a loaded machine. Undrawn
+        frames (the panel built, nothing rendered) give it those frames quickly, each
+        with the keys the inbox can hand on before it (:meth:`_dispatch_keys`).
+        """
+        ui, editor = self.ui, self.editor
+        steps = 0
+        while True:
+            now = time.perf_counter()
+            ui.new_frame(editor.window_size, size, now - self._ui_time)
+            self._ui_time = now
+            self._draw_panel()
+            waiting = ui.queued_events > 0 or bool(self._inbox)
+            if (not waiting or steps >= self.MAX_UNDRAWN_FRAMES
+                    or now - began > self.UNDRAWN_SECONDS):
+                return
+            ui.end_frame_undrawn()
+            steps += 1
+            self._dispatch_keys()
+
+    def _draw_panel(self) -> None:
+        editor = self.editor
+        try:
+            self.panel.draw(editor, self.clock.rate, self.clock.frame_ms)
+        except Exception as error:  # noqa: BLE001
+            # NB: a bug in the panel must not close the window (and lose the edits).
+            if repr(error) not in self._panel_errors:     # once each, not per frame
+                self._panel_errors.add(repr(error))
+                traceback.print_exc()
+                self.log.write(event="panel_error", error=repr(error))
+            editor.report_error(f"panel: {type(error).__name__}: {error}")
 
     def _screenshot(self, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
         folder = os.environ.get("SPLINEVIEW_SCREENSHOT_DIR")
@@ -503,16 +632,17 @@ class Window:
                        framebuffer=list(glfw.get_framebuffer_size(self.handle)))
         try:
             while not glfw.window_should_close(self.handle):
-                if self.editor.playing or self._ui_frames > 0:
+                if self.editor.playing or self._ui_frames > 0 or self._input_pending():
                     glfw.poll_events()
                     self._dirty = self._dirty or self.editor.playing
                 else:
                     # NB: Xvfb has no vsync: wait for events instead of spinning a core.
-                    # The timeout is also the autosave check's period.
+                    # The timeout is also the autosave check's period. Never while input
+                    # waits (ImGui's queue trickles): it would wait for the next event.
                     glfw.wait_events_timeout(1 / 30)
                 self._after_events()
                 if (self._dirty or self.editor.view_changed or self._ui_frames > 0
-                        or self.editor.screenshot_requested):
+                        or self.editor.screenshot_requested or self._input_pending()):
                     self._dirty = self.editor.view_changed = False
                     self._ui_frames = max(self._ui_frames - 1, 0)
                     self.frame()
