@@ -1,0 +1,103 @@
+"""Who gets the keyboard in the real window, with real X events (xdotool, Xvfb).
+
+Keys typed into a text field or a question go to it and never to the shortcuts; typed
+text arrives whole without the mouse moving (ImGui takes its queued input a few events
+a frame, and the window keeps running frames until the queue is empty); Tab switches the
+view and never moves ImGui's focus into a field.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from tests.window.test_window_panel import scene
+from tests.window.xwindow import XWindow, need_display
+from viewer.scene import Scene
+
+pytestmark = pytest.mark.window
+
+NAME = "abcdefghijklmnopqrstuvwxyzabcd"      # 30 letters, many of them shortcuts
+
+
+def _wait_for_file(path, seconds: float) -> bool:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if path.exists():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_name_typed_into_save_as_arrives_whole_and_saves_without_moving_the_mouse(tmp_path):
+    need_display()
+    path = tmp_path / "scene.json"
+    scene().save(path)
+    window = XWindow(tmp_path, str(path))
+    try:
+        # One xdotool call: the name follows Ctrl+Shift+S at once (30 ms a letter), before
+        # the question has even been drawn.
+        window.xdotool("key", "--delay", "40", "ctrl+shift+s", "ctrl+a")
+        window.xdotool("type", "--delay", "30", NAME)
+        window.xdotool("key", "Return")
+        target = tmp_path / f"{NAME}.json"
+        assert _wait_for_file(target, 5.0), sorted(p.name for p in tmp_path.iterdir())
+        saved = Scene.load(target)
+        assert saved.to_dict() == scene().to_dict()      # no letter reached a shortcut
+        assert not list(tmp_path.glob("*screenshot*"))
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message
+
+
+def test_letters_typed_into_the_open_question_never_fire_shortcuts(tmp_path):
+    need_display()
+    path = tmp_path / "scene.json"
+    scene().save(path)
+    original = scene().to_dict()
+    window = XWindow(tmp_path, str(path))
+    try:
+        # Every letter below is a shortcut (kinds, closed, overlays, screenshot, width),
+        # typed by a fast hand right after Ctrl+O, before the question is drawn.
+        letters = "6o1pgxvnmjtbcaw7f"
+        after = window.mark()
+        window.xdotool("key", "--delay", "5", "ctrl+o", *letters, "Return")
+        # They went into the question's field: opening that name fails, and says so.
+        failed = window.wait_for(lambda r: r["event"] == "error" and letters in r["error"],
+                                 after=after)
+        assert "NOT opened" in failed["error"]
+        # Anything still queued would fire now, when the mouse moves.
+        for x in range(300, 420, 20):
+            window.move(x, 400)
+        time.sleep(1.0)
+        record = window.save()
+        assert record["event"] == "save" and record["ok"], record
+        assert Scene.load(path).to_dict() == original
+        assert not list(tmp_path.glob("*screenshot*"))
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message
+
+
+def test_tab_switches_the_view_and_leaves_the_shortcuts_alive(tmp_path):
+    need_display()
+    path = tmp_path / "scene.json"
+    scene().save(path)
+    window = XWindow(tmp_path, str(path))
+    try:
+        window.key("Tab")
+        window.key("x")            # convex hull: alive after Tab
+        record = window.save()
+        assert record["event"] == "save" and record["ok"], record
+        saved = Scene.load(path)
+        assert saved.camera.mode == "3d" and saved.overlays.convex_hull is True
+        window.key("Tab", "x")
+        record = window.save()
+        assert record["event"] == "save" and record["ok"], record
+        saved = Scene.load(path)
+        assert saved.camera.mode == "2d" and saved.overlays.convex_hull is False
+        assert saved.curves[0].kind == "catmull-rom"
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message
