@@ -291,3 +291,89 @@ def test_save_as_an_empty_name_or_a_folder(tmp_path):
     folder.mkdir()
     assert editor.save_as(folder)
     assert (folder / "scene.json").exists() and editor.path == folder / "scene.json"
+
+
+# ---------------------------------------------------------------------------- closing
+
+
+def _edited(tmp_path):
+    path = tmp_path / "scene.json"
+    scene_2d().save(path)
+    editor = Editor(Scene.load(path), path)
+    drag(editor, (100, 150), (120, 150))
+    editor.autosave(now=0.0)
+    return path, editor
+
+
+def test_ctrl_q_without_edits_closes_at_once(tmp_path):
+    path = tmp_path / "scene.json"
+    scene_2d().save(path)
+    editor = Editor(Scene.load(path), path)
+    editor.key("q", CTRL)
+    assert editor.close_requested and editor.prompt is None
+
+
+def test_ctrl_q_with_edits_asks_and_cancel_keeps_everything(tmp_path):
+    path, editor = _edited(tmp_path)
+    editor.key("q", CTRL)
+    assert not editor.close_requested and editor.prompt.kind == "close"
+    assert editor.recovery_path().exists()          # until the answer
+    editor.mouse_down(200, 80, LEFT, time=5.0)      # nothing else changes meanwhile
+    editor.autosave(now=10.0)
+    editor.answer(False)                            # cancel
+    assert not editor.close_requested and editor.prompt is None and editor.modified
+    assert editor.recovery_path().exists()
+    assert Scene.load(path).curves[0].points[0].tolist() == KEYS[0]
+
+
+def test_the_close_question_saves_then_closes(tmp_path):
+    path, editor = _edited(tmp_path)
+    editor.request_close()
+    editor.answer(True, choice="save")
+    assert editor.close_requested and not editor.modified
+    np.testing.assert_allclose(Scene.load(path).curves[0].points[0], [120, 150])
+    assert not editor.recovery_path().exists() and editor.close() is None
+
+
+def test_the_close_question_discards_and_deletes_the_recovery_copy(tmp_path):
+    path, editor = _edited(tmp_path)
+    before = path.read_bytes()
+    editor.request_close()
+    editor.answer(False, choice="discard")
+    assert editor.close_requested
+    assert editor.autosave(now=100.0) is None       # nothing written after the answer
+    assert editor.close() is None
+    assert not editor.recovery_path().exists() and path.read_bytes() == before
+
+
+def test_the_close_question_on_a_scene_without_file_saves_as_then_closes(tmp_path):
+    editor = Editor(scene_2d())
+    drag(editor, (100, 150), (120, 150))
+    editor.request_close()
+    editor.answer(True, choice="save")
+    assert editor.prompt.kind == "save_as" and not editor.close_requested
+    editor.answer(True, str(tmp_path / "named"))
+    assert editor.close_requested
+    np.testing.assert_allclose(Scene.load(tmp_path / "named.json").curves[0].points[0],
+                               [120, 150])
+    # Cancelling the Save As cancels the close.
+    editor = Editor(scene_2d())
+    drag(editor, (100, 150), (120, 150))
+    editor.request_close()
+    editor.answer(True, choice="save")
+    editor.answer(False)
+    assert not editor.close_requested and editor.modified
+    editor.save_as(tmp_path / "later.json")
+    assert not editor.close_requested
+
+
+def test_the_close_question_stays_open_when_saving_fails(tmp_path):
+    path, editor = _edited(tmp_path)
+    read_only(path)
+    try:
+        editor.request_close()
+        editor.answer(True, choice="save")
+        assert not editor.close_requested and "NOT saved" in editor.error
+        assert editor.recovery_path().exists()
+    finally:
+        path.chmod(0o644)

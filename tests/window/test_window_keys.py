@@ -101,3 +101,51 @@ def test_tab_switches_the_view_and_leaves_the_shortcuts_alive(tmp_path):
     finally:
         message = window.close()
     assert window.process.returncode == 0, message
+
+
+def _edit(window: XWindow) -> None:
+    window.key("o")                                     # close the curve: an edit
+
+
+def test_ctrl_q_with_unsaved_edits_asks_and_cancel_save_discard_do_what_they_say(tmp_path):
+    need_display()
+    path = tmp_path / "scene.json"
+    scene().save(path)
+    recovery = tmp_path / "scene.recovery.json"
+    window = XWindow(tmp_path, str(path))
+    try:
+        _edit(window)
+        assert _wait_for_file(recovery, 3.0)
+        after = window.mark()
+        window.key("ctrl+q")
+        window.prompt("close", after=after)
+        time.sleep(0.5)
+        assert window.process.poll() is None and recovery.exists()   # asks; keeps it
+        after = window.mark()
+        window.click("prompt:cancel")
+        window.wait_for(lambda r: r["event"] == "prompt" and r["prompt"] is None, after=after)
+        time.sleep(0.3)
+        assert window.process.poll() is None and recovery.exists()
+        # The close button asks the same question; Save writes the file and closes.
+        after = window.mark()
+        window.close_button()
+        window.prompt("close", after=after)
+        assert window.process.poll() is None
+        window.click("prompt:save")
+        assert window.process.wait(10) == 0
+    finally:
+        message = window.close()
+    assert "unsaved" not in message
+    assert Scene.load(path).curves[0].closed is True and not recovery.exists()
+
+    # Discard: closes, the file as it was, no recovery copy.
+    window = XWindow(tmp_path, str(path), log_name="second.log")
+    try:
+        _edit(window)
+        assert _wait_for_file(recovery, 3.0)
+    finally:
+        message = window.close(answer="discard")
+    assert window.process.returncode == 0, message
+    assert [r for r in window.records() if r["event"] == "prompt" and r["prompt"]
+            and r["prompt"]["kind"] == "close"]                      # it did ask
+    assert Scene.load(path).curves[0].closed is True and not recovery.exists()

@@ -83,10 +83,22 @@ class Viewer:
         return np.asarray(Image.open(record["path"]).convert("RGB"), dtype=np.int32)
 
     def close(self) -> str:
+        """Ctrl+Q; with unsaved edits the window asks, and Discard is clicked."""
         if self.process.poll() is None:
             self.xdotool("key", "ctrl+q")
             try:
-                self.process.wait(15)
+                deadline = time.monotonic() + 15
+                clicked = False
+                while self.process.poll() is None and time.monotonic() < deadline:
+                    widgets = [r["widgets"] for r in self.records() if r["event"] == "widgets"]
+                    button = widgets[-1].get("prompt:discard") if widgets else None
+                    if button is not None and not clicked:
+                        x, y = (button[0] + button[2]) / 2, (button[1] + button[3]) / 2
+                        self.xdotool("mousemove", "--window", self.window, str(int(x)),
+                                     str(int(y)), "click", "1")
+                        clicked = True
+                    time.sleep(0.05)
+                self.process.wait(5)
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 raise

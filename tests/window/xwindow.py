@@ -7,6 +7,8 @@ a test clicks a widget by name: ``window.click("overlay:convex_hull")``.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import json
 import os
 import shutil
@@ -158,18 +160,70 @@ class XWindow:
 
     # ------------------------------------------------------------------ the end
 
-    def close(self) -> str:
+    def close(self, answer: str = "discard") -> str:
+        """Ctrl+Q; with unsaved edits the window asks, and ``answer`` is clicked."""
         if self.process.poll() is None:
+            after = self.mark()
             self.key("ctrl+q")
             try:
-                self.process.wait(15)
-            except subprocess.TimeoutExpired:
+                deadline = time.monotonic() + 15
+                while self.process.poll() is None and time.monotonic() < deadline:
+                    if after is not None and any(
+                            r["event"] == "prompt" and r["prompt"] is not None
+                            and r["prompt"]["kind"] == "close" for r in self.records()[after:]):
+                        self.click(f"prompt:{answer}", settle=0.0)
+                        after = None                  # once
+                    time.sleep(0.05)
+                self.process.wait(5)
+            except (subprocess.TimeoutExpired, AssertionError):
                 self.process.kill()
                 raise
         return self.process.stderr.read()
+
+    def close_button(self) -> None:
+        """What the title bar's close button does: a WM_DELETE_WINDOW message (sent with
+        Xlib itself: this xdotool has no windowclose that sends one)."""
+        send_delete_window(int(self.window))
 
     def kill(self) -> None:
         """``kill -9``: no chance to write anything."""
         os.kill(self.process.pid, signal.SIGKILL)
         self.process.wait(10)
         self.process.stderr.read()
+
+
+class _ClientMessage(ctypes.Structure):
+    _fields_ = [("type", ctypes.c_int), ("serial", ctypes.c_ulong),
+                ("send_event", ctypes.c_int), ("display", ctypes.c_void_p),
+                ("window", ctypes.c_ulong), ("message_type", ctypes.c_ulong),
+                ("format", ctypes.c_int), ("data", ctypes.c_long * 5)]
+
+
+class _Event(ctypes.Union):
+    _fields_ = [("client", _ClientMessage), ("pad", ctypes.c_long * 24)]
+
+
+def send_delete_window(window: int) -> None:
+    """Ask X window ``window`` to close as a window manager's close button does."""
+    xlib = ctypes.CDLL(ctypes.util.find_library("X11"))
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XInternAtom.restype = ctypes.c_ulong
+    xlib.XInternAtom.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int]
+    xlib.XSendEvent.argtypes = [ctypes.c_void_p, ctypes.c_ulong, ctypes.c_int, ctypes.c_long,
+                                ctypes.POINTER(_Event)]
+    xlib.XFlush.argtypes = xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    display = xlib.XOpenDisplay(None)
+    assert display, "no X display"
+    try:
+        event = _Event()
+        event.client.type = 33                                 # ClientMessage
+        event.client.window = window
+        event.client.message_type = xlib.XInternAtom(display, b"WM_PROTOCOLS", False)
+        event.client.format = 32
+        event.client.data[0] = xlib.XInternAtom(display, b"WM_DELETE_WINDOW", False)
+        event.client.data[1] = 0                               # CurrentTime
+        assert xlib.XSendEvent(display, window, False, 0, ctypes.byref(event))
+        xlib.XFlush(display)
+    finally:
+        xlib.XCloseDisplay(display)

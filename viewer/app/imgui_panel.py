@@ -428,7 +428,7 @@ class Panel:
     # ------------------------------------------------------------------ prompts
 
     _TITLES = {"save_as": "Save as", "open": "Open", "overwrite": "Overwrite?",
-               "recovery": "Unsaved edits found"}
+               "recovery": "Unsaved edits found", "close": "Unsaved edits"}
 
     def _prompts(self, editor: Editor) -> None:
         prompt = editor.prompt
@@ -468,6 +468,15 @@ class Panel:
         imgui.pop_text_wrap_pos()
         if prompt.kind in ("save_as", "open"):
             self._path_prompt(editor, prompt)
+        elif prompt.kind == "close":
+            for index, choice in enumerate(("save", "discard", "cancel")):
+                if index:
+                    imgui.same_line()
+                if imgui.button(f"{choice.capitalize()}##{choice}"):
+                    self._close_prompt(editor, choice == "save", choice=choice)
+                self._track(f"prompt:{choice}")
+            if imgui.is_key_pressed(imgui.Key.escape):
+                self._close_prompt(editor, False, choice="cancel")
         else:
             yes, no = (("Restore", "Discard") if prompt.kind == "recovery"
                        else ("Overwrite", "Cancel"))
@@ -518,9 +527,10 @@ class Panel:
             self._close_prompt(editor, False)
         self._track("prompt:cancel")
 
-    def _close_prompt(self, editor: Editor, yes: bool, path: str | None = None) -> None:
+    def _close_prompt(self, editor: Editor, yes: bool, path: str | None = None,
+                      choice: str | None = None) -> None:
         asked = editor.prompt
         imgui.close_current_popup()
-        editor.answer(yes, path)
+        editor.answer(yes, path, choice)
         if editor.prompt is asked:      # the same question again: nothing changed
             editor.prompt = None

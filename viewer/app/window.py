@@ -608,8 +608,10 @@ class Window:
             self.log.write(event=name, **{name: value}, **extra)
 
     def _after_events(self) -> None:
-        """Autosave, the log, and the window title, once per turn of the loop."""
+        """Autosave, the log, the window title and a close the panel answered, once per
+        turn of the loop."""
         editor = self.editor
+        self._close_if_requested()
         editor.autosave()
         for notice in editor.notices:
             self.log.write(**notice)

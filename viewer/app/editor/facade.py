@@ -154,6 +154,8 @@ class Editor:
         self._seen_revision = self._autosaved
         self._last_edit_time = float("-inf")
         self._recovery_written = False
+        self._close_after_save = False     # the close question's "save": close once saved
+        self._discard_on_close = False     # its "discard": keep no recovery copy
 
     # ------------------------------------------------------------------ state out
 
@@ -680,7 +682,16 @@ class Editor:
         self.screenshot_requested = True
 
     def request_close(self) -> None:
-        self.close_requested = True
+        """Ctrl+Q (and the window's close button): close, asking first (:attr:`prompt`
+        ``"close"``: save, discard or cancel) while there are unsaved edits. Until the
+        answer the recovery copy stays and autosave goes on."""
+        if not self.modified:
+            self.close_requested = True
+            return
+        name = self.path.name if self.path else "this scene"
+        self.prompt = Prompt("close", self.path or Path("untitled.json"),
+                             f"{name} has unsaved edits. Save them before closing?")
+        self.status = "close: save, discard or cancel in the panel"
 
     # ------------------------------------------------------------------ panel edits
 
@@ -831,8 +842,11 @@ class Editor:
         except (OSError, ValueError) as error:
             self.report_error(f"NOT saved: {error}")
             self._notice(event="save", path=str(target), ok=False, status=self.status)
+            self._close_after_save = False
             raise
         self._saved(target)
+        if self._close_after_save:             # the close question's "save" was answered
+            self.close_requested = True
         return target
 
     def _saved(self, target: Path) -> None:
@@ -894,12 +908,23 @@ class Editor:
         self.prompt = Prompt("open", folder, "Open a scene, points file or drawing")
         self.status = "open: choose a file in the panel"
 
-    def answer(self, yes: bool, path: str | os.PathLike[str] | None = None) -> None:
+    def answer(self, yes: bool, path: str | os.PathLike[str] | None = None,
+               choice: str | None = None) -> None:
         """Answer :attr:`prompt`: ``yes`` to save as / open ``path``, overwrite, restore
-        the recovery copy; ``no`` to cancel (for a recovery copy: discard it)."""
+        the recovery copy; ``no`` to cancel (for a recovery copy: discard it).
+
+        The ``"close"`` question has three answers, ``choice``: ``"save"`` (``yes``; the
+        window closes once saved, after a Save As if the scene has no file),
+        ``"discard"`` (close; the recovery copy is deleted) or ``"cancel"`` (``no``).
+        """
         prompt, self.prompt = self.prompt, None
         if prompt is None:
             return
+        if prompt.kind == "close":
+            self._answer_close(choice or ("save" if yes else "cancel"))
+            return
+        if not yes and prompt.kind in ("save_as", "overwrite"):
+            self._close_after_save = False
         if prompt.kind == "recovery":
             self.restore_recovery(prompt.path) if yes else self.discard_recovery(prompt.path)
         elif not yes:
@@ -910,6 +935,19 @@ class Editor:
             self.save_as(path if path is not None else prompt.path)
         elif prompt.kind == "open":
             self.open(path if path is not None else prompt.path)
+
+    def _answer_close(self, choice: str) -> None:
+        if choice == "discard":
+            self._discard_on_close = True
+            self.close_requested = True
+        elif choice == "save":
+            self._close_after_save = True
+            if self.save_scene():
+                self.close_requested = True
+            elif self.prompt is None:          # failed (shown as the error): stay open
+                self._close_after_save = False
+        else:
+            self.status = "close cancelled"
 
     def open(self, path: str | os.PathLike[str]) -> bool:
         """Replace the scene by the one read from ``path`` (a scene file, points file or
@@ -1026,7 +1064,7 @@ class Editor:
         offer is never overwritten. A failed write is shown as :attr:`error`.
         """
         now = _time.monotonic() if now is None else now
-        if self.prompt is not None and self.prompt.kind == "recovery":
+        if (self.prompt is not None and self.prompt.kind == "recovery") or self._discard_on_close:
             return None
         revision = self._revision()
         if revision != self._seen_revision:
@@ -1059,8 +1097,9 @@ class Editor:
 
     def close(self) -> str | None:
         """The window is closing: with unsaved edits write a recovery copy and return a
-        message saying where it is; None when there was nothing to keep."""
-        if not self.modified:
+        message saying where it is; None when there was nothing to keep (or the edits
+        were discarded: the close question's answer)."""
+        if not self.modified or self._discard_on_close:
             self._remove_recovery(self.recovery_path())
             return None
         target = self.recovery_path()

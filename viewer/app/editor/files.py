@@ -46,8 +46,8 @@ class Prompt:
 
     ``kind`` is ``"save_as"`` or ``"open"`` (a file name to type; ``path`` is the
     suggestion), ``"overwrite"`` (``path`` exists: write over it?) or ``"recovery"``
-    (``path`` is a recovery copy newer than the scene: restore it?). ``message`` says it
-    in words.
+    (``path`` is a recovery copy newer than the scene: restore it?) or ``"close"``
+    (unsaved edits: save, discard or cancel?). ``message`` says it in words.
     """
 
     kind: str

@@ -159,7 +159,8 @@ TABLE: tuple[Entry, ...] = (
     _keys("open a scene, points file or drawing", _bind("o", "request_open", mods=CTRL)),
     _keys("screenshot (PNG)", _bind("p", "request_screenshot")),
     _keys("help on / off", _bind("h", "toggle_help")),
-    _keys("close", _bind("q", "request_close", mods=CTRL)),
+    _keys("close (unsaved edits: asks to save, discard or cancel)",
+          _bind("q", "request_close", mods=CTRL)),
     Entry(f"{_modifiers(DRAG_SKETCH)}left-drag empty",
           "sketch a curve (fitted on release; tolerance in pixels on the panel)"),
 )
