@@ -580,3 +580,37 @@ def test_a_click_on_a_key_selects_it_without_an_edit():
     assert editor.selection == ed.Pick(0, 2)
     assert not editor.modified
     np.testing.assert_array_equal(editor.scene.curves[0].points[2], key)
+
+
+def test_every_kind_switch_round_trips_through_undo_and_redo():
+    # From each kind (reached by a switch, then made the undo floor) to each other kind:
+    # undo gives back the kind, the keys and every field exactly; redo the switched curve.
+    demo = Scene.demo()
+    for index in (0, len(demo.curves) - 1):
+        for start in KINDS:
+            for target in KINDS:
+                editor = Editor(Scene.demo())
+                editor.current_curve = index
+                editor.set_kind(start)
+                editor.history.undo_stack.clear()
+                before = editor.scene.to_dict()
+                if not editor.set_kind(target):
+                    assert start == target, (start, target, editor.status)
+                    continue
+                switched = editor.scene.to_dict()
+                assert editor.undo() and editor.scene.to_dict() == before, (start, target)
+                assert editor.curve(index).points.shape == \
+                    np.asarray(before["curves"][index]["points"]).shape
+                assert editor.redo() and editor.scene.to_dict() == switched, (start, target)
+
+
+def test_bezier_switch_says_how_many_control_points_and_undo_restores_the_keys():
+    editor = Editor(Scene.demo())
+    spec = editor.scene.curves[0]
+    before = editor.scene.to_dict()
+    assert (spec.kind, len(spec.points)) == ("natural", 7)
+    editor.key("6")
+    assert len(editor.scene.curves[0].points) == 19
+    assert "19 control points" in editor.status and "ctrl+z" in editor.status
+    editor.key("z", CTRL)
+    assert editor.scene.to_dict() == before

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 
 from tests.window.test_window_panel import scene
@@ -149,3 +150,25 @@ def test_ctrl_q_with_unsaved_edits_asks_and_cancel_save_discard_do_what_they_say
     assert [r for r in window.records() if r["event"] == "prompt" and r["prompt"]
             and r["prompt"]["kind"] == "close"]                      # it did ask
     assert Scene.load(path).curves[0].closed is True and not recovery.exists()
+
+
+def test_number_key_6_then_undo_restores_the_kind_and_keys_and_redo_redoes_it(tmp_path):
+    need_display()
+    path = tmp_path / "scene.json"
+    scene().save(path)
+    original = Scene.load(path).to_dict()
+    window = XWindow(tmp_path, str(path))
+    try:
+        window.key("6")
+        assert window.save()["ok"]
+        bezier = Scene.load(path).curves[0]
+        assert bezier.kind == "bezier" and len(bezier.points) == 10     # 4 keys, 3 segments
+        window.key("ctrl+z")
+        assert window.save()["ok"]
+        assert Scene.load(path).to_dict() == original
+        window.key("ctrl+y")
+        assert window.save()["ok"]
+        np.testing.assert_array_equal(Scene.load(path).curves[0].points, bezier.points)
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message

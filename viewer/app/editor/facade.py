@@ -568,11 +568,16 @@ class Editor:
             return False
         if self.scene.curves[index].kind == kind:
             return False
+        count = len(self.scene.curves[index].points)
         new = self._edit(index, operations.with_kind, self.curve(index), kind)
         if new is not None and self._replace_curve(index, new):
             if self.selection is not None and self.selection.key >= len(new.points):
                 self.selection = None
             self.status = f"curve {index}: {kind}"
+            if len(new.points) != count:     # Bezier: 3 control points a segment
+                noun = "control points" if kind == "bezier" else "keys"
+                self.status += (f" ({count} keys -> {len(new.points)} {noun}, same shape; "
+                                "ctrl+z undoes)")
             return True
         return False
 
