@@ -614,3 +614,44 @@ def test_bezier_switch_says_how_many_control_points_and_undo_restores_the_keys()
     assert "19 control points" in editor.status and "ctrl+z" in editor.status
     editor.key("z", CTRL)
     assert editor.scene.to_dict() == before
+
+
+def test_double_click_far_from_the_curve_is_refused_and_near_an_end_extends_it():
+    # The curve ends at window (100, 150) and (360, 100); the middle of the window is far
+    # from both (more than APPEND_RADIUS).
+    editor = Editor(scene_2d())
+    before = editor.scene.to_dict()
+    click(editor, (200, 280), 1.0)
+    click(editor, (200, 280), 1.1)
+    assert editor.scene.to_dict() == before and not editor.modified
+    assert "within 80 px of an end" in editor.status
+    # Near the first key: a key before it (an open curve grows at either end).
+    click(editor, (60, 170), 2.0)
+    click(editor, (60, 170), 2.1)
+    points = editor.scene.curves[0].points
+    np.testing.assert_allclose(points[0], [60, 130], atol=1e-9)
+    np.testing.assert_array_equal(points[1:], KEYS)
+    assert editor.selection == ed.Pick(0, 0) and "prepended" in editor.status
+    # Near the selected key (now key 0) and the first key: before it again; a selected key
+    # in the middle takes the new key after it.
+    editor.selection = ed.Pick(0, 2)                  # (200, 220) is window (200, 80)
+    click(editor, (230, 40), 3.0)
+    click(editor, (230, 40), 3.1)
+    np.testing.assert_allclose(editor.scene.curves[0].points[3], [230, 260], atol=1e-9)
+    assert len(editor.scene.curves[0].points) == 6
+
+
+def test_double_click_before_the_first_joint_of_a_bezier_curve_keeps_its_shape():
+    points = [[100, 100], [150, 200], [250, 200], [300, 100]]
+    editor = Editor(scene_2d("bezier", points=points))
+    old = editor.curve(0)
+    click(editor, (60, 220), 1.0)                     # scene (60, 80), near key 0
+    click(editor, (60, 220), 1.1)
+    spec = editor.scene.curves[0]
+    assert len(spec.points) == 7
+    np.testing.assert_allclose(spec.points[0], [60, 80], atol=1e-9)
+    np.testing.assert_array_equal(spec.points[3:], points)
+    t = np.linspace(0, 1, 21)
+    np.testing.assert_allclose(editor.curve(0)(t + 1), old(t), atol=1e-9)
+    np.testing.assert_allclose(editor.curve(0)(t), np.outer(1 - t, [60, 80]) +
+                               np.outer(t, [100, 100]), atol=1e-9)   # a straight lead-in

@@ -9,6 +9,9 @@ SHIFT, CTRL, ALT = 1, 2, 4
 LEFT, RIGHT, MIDDLE = 0, 1, 2
 
 PICK_RADIUS = 8.0          # window units: a click within this distance picks
+#: Window units: a double-click on empty space this near an end key of the active curve
+#: (or its selected key) extends the curve there; farther away it is refused.
+APPEND_RADIUS = 80.0
 DOUBLE_CLICK_SECONDS = 0.4
 ORBIT_RADIANS_PER_UNIT = 0.01
 ZOOM_PER_WHEEL_STEP = 0.85

@@ -38,7 +38,7 @@ from viewer.scene import KINDS, CurveSpec, Scene
 from . import files, keymap, operations, overlays, panel
 from .cache import CurveCache
 from .camera_control import CameraController
-from .constants import DOUBLE_CLICK_SECONDS, LEFT, MIDDLE, PARAMETER_STEP
+from .constants import APPEND_RADIUS, DOUBLE_CLICK_SECONDS, LEFT, MIDDLE, PARAMETER_STEP
 from .dragging import Drag, drag_target
 from .files import AUTOSAVE_SECONDS, Prompt
 from .history import Gesture, History, Snapshot
@@ -520,23 +520,42 @@ class Editor:
         return False
 
     def append_at(self, cursor: np.ndarray) -> bool:
-        """Append a key under framebuffer pixel ``cursor`` after the selected key (or the
-        last one) of the active curve (double-click on empty space)."""
+        """Extend the active curve with a key under framebuffer pixel ``cursor``
+        (double-click on empty space), if that is within :data:`APPEND_RADIUS` window
+        units of one of its end keys or of its selected key: after the last key, before
+        the first (open curves) or after the selected key, whichever is nearest.
+        Elsewhere it is refused with a status message (Ctrl+drag sketches a new curve)."""
         index = self.active_curve
         if index is None:
-            self.status = "no curve to append to"
+            self.status = "no curve to append to: ctrl+drag to sketch one"
             return False
         spec = self.scene.curves[index]
         n, dim = spec.points.shape
-        after = self.selection.key if self.selection is not None and \
-            self.selection.curve == index else n - 1
-        point = self.view.cursor_in_plane(cursor, pad3(spec.points[after:after + 1])[0], dim)
+        # (key the new one goes next to, the key it goes after: -1 is before the first)
+        ends = [(n - 1, n - 1)]
+        if not spec.closed:
+            ends.append((0, -1))
+        selected = self.selection
+        if selected is not None and selected.curve == index and spec.kind != "bezier":
+            ends.append((selected.key, selected.key))
+        keys = np.array([key for key, _ in ends])
+        pixels, clip_w = self.view.project(spec.points[keys])
+        distance = np.linalg.norm(pixels - cursor, axis=1) / float(self.view.scale().max())
+        distance = np.where(clip_w > 0, distance, np.inf)
+        nearest = int(np.argmin(distance))
+        if not distance[nearest] <= APPEND_RADIUS:
+            self.status = (f"double-click within {APPEND_RADIUS:.0f} px of an end of "
+                           f"curves[{index}] to extend it (ctrl+drag sketches a new curve)")
+            return False
+        key, after = ends[nearest]
+        point = self.view.cursor_in_plane(cursor, pad3(spec.points[key:key + 1])[0], dim)
         if not np.isfinite(point).all():
             return False
         new, position = operations.append_key(spec, point, after)
         if self._replace_curve(index, new):
             self.selection = Pick(index, position)
-            self.status = f"appended key {position} to curve {index}"
+            self.status = f"{'prepended' if after < 0 else 'appended'} key {position} to " \
+                f"curve {index}"
             return True
         return False
 

@@ -120,24 +120,31 @@ def insert_key(spec: CurveSpec, curve: Any, t: float) -> tuple[CurveSpec, int]:
 
 
 def append_key(spec: CurveSpec, point: np.ndarray, after: int) -> tuple[CurveSpec, int]:
-    """A key at ``point`` after key ``after``; returns the spec and the new key's index.
+    """A key at ``point`` after key ``after`` (-1: before the first key); returns the spec
+    and the new key's index.
 
-    A Bezier curve grows at its end by a straight segment to ``point``; other kinds take the
-    key after ``after``, repeating its per-key parameters (tangents: towards ``point``).
+    A Bezier curve grows at its end (or, with ``after`` -1, its start) by a straight segment
+    to ``point``; other kinds take the key after ``after``, repeating the per-key parameters
+    of its neighbour (tangents: along the new piece).
     """
     n = len(spec.points)
     new = copy.deepcopy(spec)
     if spec.kind == "bezier":
+        if after < 0:
+            added = surgery.straight_bezier(point, spec.points[0])[:-1]
+            new.points = np.concatenate([added, spec.points])
+            return new, 0
         added = surgery.straight_bezier(spec.points[-1], point)[1:]
         new.points = np.concatenate([spec.points, added])
         return new, n + 2
     position = after + 1
+    neighbour = max(after, 0)
     new.points = np.insert(spec.points, position, point, axis=0)
     for name in _per_key_fields(spec):
         value = getattr(spec, name)
-        fill = value[after]
+        fill = value[neighbour]
         if name.startswith("tangent"):
-            fill = point - spec.points[after]
+            fill = point - spec.points[after] if after >= 0 else spec.points[0] - point
         setattr(new, name, np.insert(value, position, fill, axis=0))
     return new, position
 
