@@ -172,3 +172,55 @@ def test_number_key_6_then_undo_restores_the_kind_and_keys_and_redo_redoes_it(tm
     finally:
         message = window.close()
     assert window.process.returncode == 0, message
+
+
+def _latest(window: XWindow, event: str):
+    found = [r[event] for r in window.records() if r["event"] == event]
+    return found[-1] if found else None
+
+
+def _window_points(camera: dict, points, size) -> np.ndarray:
+    """Window coordinates (y down) of scene points under ``camera``, by viewer.camera."""
+    from viewer.camera import project_to_pixels, view_projection
+    from viewer.scene import Camera
+
+    view = Camera(**{k: tuple(v) if isinstance(v, list) else v for k, v in camera.items()})
+    padded = np.column_stack([points, np.zeros(len(points))])
+    pixels, _ = project_to_pixels(padded, view_projection(view, size), size)
+    return np.column_stack([pixels[:, 0], size[1] - pixels[:, 1]])
+
+
+def test_at_start_the_curve_being_edited_is_not_under_the_panel(tmp_path):
+    need_display()
+    window = XWindow(tmp_path)                     # the demo: curve 0 in the top-left corner
+    try:
+        ready = window.records()[0]
+        assert ready["event"] == "ready"
+        size = tuple(ready["framebuffer"])
+        window.wait_for(lambda r: r["event"] == "stats" or r["event"] == "camera")
+        time.sleep(0.5)
+        panel = window.widget("panel")
+        keys = np.asarray(Scene.demo().curves[0].points)
+        inside = _window_points(_latest(window, "camera"), keys, size)
+        x0, y0, x1, y1 = panel
+        under = ((inside[:, 0] >= x0) & (inside[:, 0] <= x1) & (inside[:, 1] >= y0)
+                 & (inside[:, 1] <= y1))
+        assert not under.any(), (panel, inside)
+        assert (inside[:, 0] < size[0]).all() and (inside[:, 1] > 0).all()
+        # The demo's own camera had them under the panel: the window framed them beside it.
+        demo = Scene.demo().to_dict()["camera"]
+        start = _window_points(demo, keys, size)
+        assert ((start[:, 0] >= x0) & (start[:, 0] <= x1) & (start[:, 1] >= y0)
+                & (start[:, 1] <= y1)).any()
+        # F frames beside it too (after a pan that put them back under it).
+        window.drag([(700, 400), (500, 400), (300, 400)], pause=0.05)
+        time.sleep(0.5)
+        panned = _window_points(_latest(window, "camera"), keys, size)
+        assert (panned[:, 0] < x1).any()
+        window.key("f")
+        time.sleep(0.5)
+        again = _window_points(_latest(window, "camera"), keys, size)
+        assert (again[:, 0] > x1).all()
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message

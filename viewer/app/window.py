@@ -39,6 +39,7 @@ from __future__ import annotations
 import collections
 import copy
 import ctypes
+import dataclasses
 import json
 import os
 import sys
@@ -254,6 +255,7 @@ class Window:
 
             self.ui, self.panel = ImGuiLayer(self.ctx), Panel()
             self.editor.panel_sliders = False   # the ImGui panel has the sliders
+        self._uncovered: Any = None       # True once done; before, the panel's last rect
         self._dirty = True
         self._ui_frames = self.FRAMES_AFTER_EVENT
         self._press_owner: dict[int, str] = {}
@@ -515,6 +517,7 @@ class Window:
         if self.ui is not None:
             # NB: the panel first: what its widgets change is drawn in this same frame.
             self._ui_frames_until_caught_up(size, began)
+            self._uncover_once()
         target = self._framebuffer(size)
         target.use()
         # NB: the renderer keeps every curve in one batch across frames; the editor's
@@ -563,6 +566,19 @@ class Window:
             ui.end_frame_undrawn()
             steps += 1
             self._dispatch_keys()
+
+    def _uncover_once(self) -> None:
+        """Once the panel has its size (the same two frames running: ImGui sizes an
+        auto-resizing window over its first frames), frame the scene beside it if it
+        covers a key of the curve being edited (:meth:`Editor.uncover`)."""
+        if self._uncovered is True:
+            return
+        rect = self.panel.widgets.get("panel")
+        if rect is not None and rect == self._uncovered:
+            self._uncovered = True
+            self.editor.uncover(rect)
+        else:
+            self._uncovered = rect
 
     def _draw_panel(self) -> None:
         editor = self.editor
@@ -622,6 +638,7 @@ class Window:
                               {"kind": prompt.kind, "path": str(prompt.path),
                                "message": prompt.message})
             self._log_changes("error", editor.error)
+            self._log_changes("camera", dataclasses.asdict(editor.scene.camera))
         title = self._title_text(editor.path, editor.modified)
         if title != self._shown_title:
             self._glfw.set_window_title(self.handle, title)

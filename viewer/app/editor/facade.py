@@ -420,6 +420,33 @@ class Editor:
         if self.camera_control.frame_all(self._covered_fraction()):
             self.view_changed = True
 
+    def uncover(self, rect: Sequence[float]) -> bool:
+        """If window rectangle ``rect`` ``(x0, y0, x1, y1)`` (the panel, y down) covers a
+        key of the active curve, frame all beside it (:meth:`frame_all`, with
+        :attr:`covered_left`); True when the camera moved. The window calls it when it
+        opens, so the panel never hides the curve being edited.
+
+        Examples
+        --------
+        >>> editor = Editor(Scene.demo())      # curve 0 sits in the top-left corner
+        >>> editor.covered_left = 266.0
+        >>> editor.uncover((8, 8, 258, 363)), editor.uncover((8, 8, 258, 363))
+        (True, False)
+        """
+        index = self.active_curve
+        if index is None:
+            return False
+        pixels, clip_w = self.view.project(self.scene.curves[index].points)
+        scale = self.view.scale()
+        x = pixels[:, 0] / scale[0]
+        y = (self.framebuffer_size[1] - pixels[:, 1]) / scale[1]
+        x0, y0, x1, y1 = (float(v) for v in rect)
+        covered = (clip_w > 0) & (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+        if not covered.any():
+            return False
+        self.frame_all()
+        return True
+
     def _covered_fraction(self) -> float:
         """:attr:`covered_left` as a fraction of the width; 0 when it is more than half."""
         fraction = float(self.covered_left) / max(float(self.window_size[0]), 1.0)
