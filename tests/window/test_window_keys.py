@@ -224,3 +224,36 @@ def test_at_start_the_curve_being_edited_is_not_under_the_panel(tmp_path):
     finally:
         message = window.close()
     assert window.process.returncode == 0, message
+
+
+def test_a_scene_larger_than_the_screen_opens_a_window_that_fits_it(tmp_path):
+    need_display()
+    from viewer.app.window import fit_size
+    from viewer.scene import Camera, CurveSpec
+
+    path = tmp_path / "big.json"
+    big = Scene(size=(2400, 1800), camera=Camera(bounds=(0, 0, 2400, 1800)),
+                curves=[CurveSpec("natural", [[600, 300], [1200, 1500], [2200, 900]])])
+    big.save(path)
+    window = XWindow(tmp_path, str(path))
+    try:
+        screen = tuple(int(v) for v in window.xdotool("getdisplaygeometry").split())
+        width, height = window.records()[0]["window"]
+        assert width <= screen[0] and height <= screen[1]
+        assert max(width, height) >= 0.9 * min(screen)         # fitted, not tiny
+        assert abs(width / height - 2400 / 1800) < 2 / height   # the aspect kept
+        # A question opens inside the screen.
+        after = window.mark()
+        window.key("ctrl+shift+s")
+        window.prompt("save_as", after=after)
+        box = window.widget("prompt")
+        assert 0 <= box[0] and box[2] <= width and 0 <= box[1] and box[3] <= height
+        window.key("Escape")
+        assert window.save()["ok"]
+        assert Scene.load(path).size == (2400, 1800)           # the scene keeps its size
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message
+    assert fit_size((2400, 1800), (1280, 1024)) == (1280, 960)
+    assert fit_size((1000, 3000), (1280, 1024)) == (341, 1024)
+    assert fit_size((640, 480), (1280, 1024)) == (640, 480)

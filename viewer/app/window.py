@@ -59,7 +59,7 @@ from viewer.gl.context import GLUnavailableError, attach_window_context, check_g
 from viewer.gl.renderer import Renderer
 from viewer.scene import Scene
 
-__all__ = ["show", "Window", "gl_object_counts", "main"]
+__all__ = ["show", "Window", "gl_object_counts", "fit_size", "main"]
 
 _QUAD_VERTEX = """
 #version 410 core
@@ -139,6 +139,23 @@ class _KeyEvent:
     action: int = 0
     mods: int = 0
     codepoint: int | None = None
+
+
+def fit_size(size: Sequence[int], area: Sequence[int]) -> tuple[int, int]:
+    """``size`` (width, height) shrunk to fit ``area`` keeping its aspect ratio; unchanged
+    when it fits. The window opens at this size, so its questions stay on screen; the
+    picture is the scene's camera at the window's framebuffer size.
+
+    Examples
+    --------
+    >>> fit_size((2400, 1800), (1280, 1024)), fit_size((800, 600), (1280, 1024))
+    ((1280, 960), (800, 600))
+    """
+    width, height = (max(int(v), 1) for v in size)
+    scale = min(1.0, max(int(area[0]), 1) / width, max(int(area[1]), 1) / height)
+    if scale >= 1.0:
+        return width, height
+    return max(int(width * scale), 1), max(int(height * scale), 1)
 
 
 class _Log:
@@ -224,7 +241,8 @@ class Window:
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
         glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
         glfw.window_hint(glfw.VISIBLE, visible)
-        width, height = (int(v) for v in scene.size)
+        area = self._work_area()
+        width, height = fit_size(scene.size, area[2:]) if area else scene.size
         self._title = title
         self.handle = glfw.create_window(width, height, self._title_text(path, False),
                                          None, None)
@@ -233,6 +251,8 @@ class Window:
             raise GLUnavailableError(
                 "glfw could not open an OpenGL 4.1 core window (the display's GLX/EGL "
                 "driver is missing or too old; Mesa 20+ gives 4.5 through llvmpipe)")
+        if area and (width, height) != tuple(int(v) for v in scene.size):
+            self._fit_with_frame(scene.size, area)
         glfw.make_context_current(self.handle)
         glfw.swap_interval(0)
         self.ctx = attach_window_context()
@@ -275,6 +295,25 @@ class Window:
         self._shown_title = None
         self.editor.check_recovery()
         self._install_callbacks()
+
+    def _work_area(self) -> tuple[int, int, int, int] | None:
+        """The primary monitor's work area ``(x, y, width, height)`` (screen units, the
+        desktop's panels left out); None when glfw reports none."""
+        glfw = self._glfw
+        monitor = glfw.get_primary_monitor()
+        if not monitor:
+            return None
+        area = tuple(int(v) for v in glfw.get_monitor_workarea(monitor))
+        return area if min(area[2:]) > 0 else None
+
+    def _fit_with_frame(self, size: Sequence[int], area: tuple[int, int, int, int]) -> None:
+        """The window was made smaller than the scene: fit it again with the window
+        manager's frame (title bar, borders) taken off the work area, and put it in it."""
+        glfw = self._glfw
+        left, top, right, bottom = glfw.get_window_frame_size(self.handle)
+        width, height = fit_size(size, (area[2] - left - right, area[3] - top - bottom))
+        glfw.set_window_size(self.handle, width, height)
+        glfw.set_window_pos(self.handle, area[0] + left, area[1] + top)
 
     def _title_text(self, path: Any, modified: bool) -> str:
         if self._title:
