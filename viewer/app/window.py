@@ -8,13 +8,22 @@ sketched) and the ImGui panel, and copies it to the window. All curves live in t
 renderer's one :class:`viewer.gl.batch.CurveBatch`; after an edit only the edited curves'
 changed key records are written.
 
-Who gets an event: ImGui gets every event (so that its widgets see the mouse leave and
-its text fields lose focus), the editor those that are not ImGui's — a button pressed
+Who gets an event: ImGui gets every mouse event (so that its widgets see the mouse leave
+and its text fields lose focus), the editor those that are not ImGui's — a button pressed
 with the pointer on a panel window or while a popup is open belongs to ImGui until it is
-released; keys go to ImGui alone while one of its text fields is being edited (or a
-modal question is open), except the window's own chords (Ctrl+Q, Ctrl+S, Ctrl+Shift+S,
-Ctrl+O: :data:`viewer.app.editor.keymap.WINDOW_ACTIONS`). Frames are drawn on events only
-(plus a few after each, for ImGui's input queue), not continuously.
+released. Keys and characters wait in an inbox until ImGui has processed every event
+before them (:meth:`Window._dispatch_keys`); then they go to ImGui alone while one of its
+widgets is active or a question is open (or about to open), else to the editor alone —
+except the window's own chords (Ctrl+Q, Ctrl+S, Ctrl+Shift+S, Ctrl+O:
+:data:`viewer.app.editor.keymap.WINDOW_ACTIONS`), which are always the editor's. Frames
+are drawn on events only, plus a few after each, and go on while ImGui's input queue
+(which it takes a few events a frame) or the inbox holds anything; undrawn ImGui frames
+empty that queue quickly (:meth:`Window._ui_frames_until_caught_up`).
+
+The window opens at the scene's size, fitted to the monitor's work area when larger
+(:func:`fit_size`). Closing with unsaved edits (Ctrl+Q, the close button) asks first
+(:meth:`Editor.request_close`). Once the panel has its size, a panel covering the curve
+being edited frames the scene beside it (:meth:`Editor.uncover`).
 
 The window writes the scene's recovery copy within
 :data:`viewer.app.editor.files.AUTOSAVE_SECONDS` of every edit (:meth:`Editor.autosave`),
@@ -23,9 +32,9 @@ and offers a newer one when it opens. Failed saves and screenshots are shown in 
 Debugging: with ``SPLINEVIEW_WINDOW_LOG=file`` the window appends JSON lines to ``file``:
 ``{"event": "ready", ...}`` once it shows, ``{"event": "stats", "gl_objects": {...}}``
 every 30 frames (live GL names of each kind, counted with ``glIs*``), one line per save,
-autosave, screenshot (or failure), error, prompt and close, and ``{"event": "widgets",
-"widgets": {name: [x0, y0, x1, y1]}}`` whenever the panel's layout changed (window units;
-what tests click). ``SPLINEVIEW_SCREENSHOT_DIR`` says where P writes PNGs (default:
+autosave, screenshot (or failure), error, prompt, camera change and close, and
+``{"event": "widgets", "widgets": {name: [x0, y0, x1, y1]}}`` whenever the panel's layout
+changed (window units; what tests click). ``SPLINEVIEW_SCREENSHOT_DIR`` says where P writes PNGs (default:
 beside the scene file, or the working folder).
 
 Example

@@ -120,7 +120,7 @@ _MOUSE = (
     Entry("left-drag empty", "orbit (3D) / pan (2D)"),
     Entry(f"middle/{_modifiers(DRAG_PAN)[:-1]}-drag", "pan"),
     Entry("wheel", "zoom to the cursor"),
-    Entry("double-click", "insert on the curve / append on empty space"),
+    Entry("double-click", "insert on the curve / extend it near an end key (80 px)"),
 )
 
 #: Every key and mouse gesture, in the order the help lists them.
