@@ -24,7 +24,7 @@ from viewer.scene import Camera, CurveSpec, Overlays, Scene
 
 pytestmark = pytest.mark.window
 
-KEYS = [[120.0, 100.0], [200.0, 200.0], [300.0, 120.0], [360.0, 220.0]]
+KEYS = [[420.0, 100.0], [500.0, 200.0], [600.0, 120.0], [660.0, 220.0]]
 
 
 def _need_display() -> None:
@@ -106,9 +106,9 @@ class Viewer:
 
 
 def scene() -> Scene:
-    # 400 × 300 showing exactly (0, 0)–(400, 300): one window pixel is one scene unit,
-    # scene y = 300 − window y. Keys stay clear of the panel in the top-left corner.
-    return Scene(size=(400, 300), camera=Camera(bounds=(0, 0, 400, 300)),
+    # 700 × 300 showing exactly (0, 0)–(700, 300): one window pixel is one scene unit,
+    # scene y = 300 − window y. Keys stay clear of the panel (250 units wide, on the left).
+    return Scene(size=(700, 300), camera=Camera(bounds=(0, 0, 700, 300)),
                  overlays=Overlays(control_points=True, control_graph=False),
                  curves=[CurveSpec("catmull-rom", KEYS, color="#d62728", width=4.0)])
 
@@ -123,10 +123,10 @@ def test_drag_a_key_with_x_events_then_save(tmp_path):
     viewer = Viewer(tmp_path, scene())
     try:
         before = viewer.screenshot()
-        # Key 3 at scene (360, 220) is window pixel (360, 80); drag it by (-40, +60).
-        viewer.xdotool("mousemove", "--window", viewer.window, "360", "80")
+        # Key 3 at scene (660, 220) is window pixel (660, 80); drag it by (-40, +60).
+        viewer.xdotool("mousemove", "--window", viewer.window, "660", "80")
         viewer.xdotool("mousedown", "1")
-        for x, y in ((350, 95), (335, 120), (320, 140)):
+        for x, y in ((650, 95), (635, 120), (620, 140)):
             viewer.xdotool("mousemove", "--window", viewer.window, str(x), str(y))
         viewer.xdotool("mouseup", "1")
         after = viewer.screenshot()
@@ -135,15 +135,15 @@ def test_drag_a_key_with_x_events_then_save(tmp_path):
         viewer.wait_for(lambda r: r["event"] == "save")
         assert viewer.scene_path.stat().st_mtime_ns != saved_before
         saved = Scene.load(viewer.scene_path)
-        np.testing.assert_allclose(saved.curves[0].points[3], [320, 160], atol=1e-6)
+        np.testing.assert_allclose(saved.curves[0].points[3], [620, 160], atol=1e-6)
         np.testing.assert_array_equal(saved.curves[0].points[:3], np.array(KEYS)[:3])
         # The curve moved on screen: red near the old key before, near the new one after
         # (image rows are top-down, so window y = row).
         def red_near(image, x, y, radius=6):
             rows_cols = red_pixels(image)
             return bool((np.hypot(rows_cols[:, 1] - x, rows_cols[:, 0] - y) < radius).any())
-        assert red_near(before, 356, 82) and not red_near(before, 320, 140)
-        assert red_near(after, 322, 139) and not red_near(after, 356, 82)
+        assert red_near(before, 656, 82) and not red_near(before, 620, 140)
+        assert red_near(after, 622, 139) and not red_near(after, 656, 82)
     finally:
         message = viewer.close()
     assert viewer.process.returncode == 0, message
