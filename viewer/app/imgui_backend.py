@@ -27,7 +27,10 @@ own: the window decides who gets an event) and says whether the user interface w
 them: :meth:`ImGuiLayer.over_ui` hit-tests the pointer against the windows of the last
 frame *now* (ImGui's own ``io.want_capture_mouse`` is only updated by the next frame, and
 a click may arrive before that), :attr:`ImGuiLayer.wants_keyboard` is true while a text
-field is being edited.
+field is being edited (or a slider held, or a modal question open). ImGui takes its queued
+input a few events a frame; :attr:`ImGuiLayer.queued_events` and
+:meth:`ImGuiLayer.processed` say how far it has got, so that the window hands on each key
+only once ImGui has seen what came before it.
 """
 
 from __future__ import annotations
@@ -364,13 +367,6 @@ class ImGuiLayer:
         """A widget is active (a text field being typed in, a slider held) or a modal is
         open, as of the last frame: keys go to ImGui only."""
         return self.item_active or self.modal_open
-
-    @property
-    def text_field_active(self) -> bool:
-        """A text or number field is being typed in (as of the last frame)."""
-        imgui.set_current_context(self.context)
-        g = imgui.get_current_context()
-        return g.active_id != 0 and g.input_text_state.id_ == g.active_id
 
     @property
     def next_event_id(self) -> int:

@@ -34,8 +34,8 @@ Debugging: with ``SPLINEVIEW_WINDOW_LOG=file`` the window appends JSON lines to 
 every 30 frames (live GL names of each kind, counted with ``glIs*``), one line per save,
 autosave, screenshot (or failure), error, prompt, camera change and close, and
 ``{"event": "widgets", "widgets": {name: [x0, y0, x1, y1]}}`` whenever the panel's layout
-changed (window units; what tests click). ``SPLINEVIEW_SCREENSHOT_DIR`` says where P writes PNGs (default:
-beside the scene file, or the working folder).
+changed (window units; what tests click). ``SPLINEVIEW_SCREENSHOT_DIR`` says where P
+writes PNGs (default: beside the scene file, or the working folder).
 
 Example
 -------
