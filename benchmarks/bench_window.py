@@ -7,6 +7,8 @@ benchmarks/bench_window.py``; without ``-noreset`` the display closes when the f
 window does and the second run cannot open it). The drag goes through the editor's event
 methods, as the window's glfw callbacks would send it; each frame re-solves/updates the
 curve, updates the GPU buffer (only the changed key bytes for local kinds) and draws and swaps.
+The view is the one a user gets: the scenes' keys run under the panel, so the window frames
+them beside it when it opens (figures before that change were of the full 800 × 600 view).
 """
 
 from __future__ import annotations
@@ -44,9 +46,11 @@ def main() -> None:
         scene = Scene(size=(800, 600), camera=Camera(bounds=(0, 0, 800, 600)), curves=curves)
         window = Window(scene, visible=True)
         editor = window.editor
-        window.frame()
+        for _ in range(3):      # the panel takes its size; a curve under it is framed beside
+            window.frame()
         start = editor.scene.curves[curve_index].points[key]
-        wx, wy = float(start[0]), 600.0 - float(start[1])
+        pixel = editor.view.project(start[None])[0][0] / editor.view.scale()
+        wx, wy = float(pixel[0]), float(editor.window_size[1] - pixel[1])
         editor.mouse_down(wx, wy, LEFT, time=0.0)
         bytes_before = window.bytes_uploaded
         began = time.perf_counter()
