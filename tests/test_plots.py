@@ -129,3 +129,27 @@ def test_compare_image_lays_out_labelled_panels():
     demo_sheet = compare_image(Scene.demo(), kinds=["natural", "bezier", "b-spline"],
                                panel_size=(160, 140), columns=2)
     assert demo_sheet.size == (320, 280)
+
+
+def _runs(mask: np.ndarray) -> int:
+    """Number of runs of True in a 1D mask."""
+    mask = np.asarray(mask, dtype=np.int8)
+    return int((np.diff(np.concatenate([[0], mask])) == 1).sum())
+
+
+@pytest.mark.parametrize("kind", ["hermite", "b-spline"])
+def test_basis_plot_has_one_legend(kind):
+    # Issue 17: the scene's own legend (the functions are named) was drawn over the
+    # plot's. Right of the plot, each function's colour is one swatch, in one column.
+    image = basis_plot(kind)
+    _, labels = basis_scene(kind)
+    x0, y0, x1, y1 = labels["plot"]
+    array = np.asarray(image, dtype=np.float64)
+    margin = array[:, int(x1) + 8 :]
+    for color in FUNCTION_COLORS:
+        target = np.array(parse_color(color)[:3]) * 255
+        rows = (np.abs(margin - target).max(axis=2) < 30).sum(axis=1) >= 10
+        assert _runs(rows) == 1, color
+    # And no framed box anywhere: the scene legend's grey frame is absent.
+    frame = np.array(parse_color("#bfbfbf")[:3]) * 255
+    assert ((np.abs(array - frame).max(axis=2) < 12).sum(axis=1) > 60).sum() == 0

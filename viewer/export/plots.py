@@ -174,9 +174,11 @@ def basis_scene(kind: str, size: Sequence[int] = (800, 500), **parameters: float
         y = y1 - 30 - 28 * index
         curves.append(_segment((legend_x, y), (legend_x + 28, y), color, 3.0))
 
+    # NB: the functions are named (for the scene's readers), but the plot has its own
+    # legend, with what each function weights: the scene's legend stays off.
     scene = Scene(size=(width, height), background="#ffffff",
                   camera=Camera(mode="2d", bounds=(0.0, 0.0, float(width), float(height))),
-                  overlays=Overlays(control_points=False, control_graph=False),
+                  overlays=Overlays(control_points=False, control_graph=False, legend=False),
                   curves=curves)
     labels = {
         "ticks_x": [(float(u), float(to_pixels(u, 0.0)[0])) for u in ticks_x],
