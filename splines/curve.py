@@ -641,7 +641,11 @@ class Curve:
         """Continuity order at every interior joint (and the wrap joint of a closed curve).
 
         Returns a list of records with ``.index`` (key), ``.parametric`` (0..2 for C0..C2)
-        and ``.geometric`` (0..2 for G0..G2).
+        and ``.geometric`` (0..2 for G0..G2). Derivatives (and unit tangents) agree within
+        ``rtol`` times the curve's size (the diagonal of its Bezier points' box), so the
+        test does not change with scale: a joint mismatched by 1e-6 of the size reads C0
+        (G0 when its direction turns that much), one by 1e-12 reads C1
+        (:func:`splines.analysis.continuity`).
 
         Examples
         --------

@@ -189,3 +189,31 @@ def test_bezier_with_collinear_joint_is_g1():
     points[4] = [4, 2]
     (joint,) = sp.BezierSpline(points).continuity()
     assert joint.parametric >= 1
+
+
+def _hermite_joint(scale: float, speed: float = 1.0, turn: float = 0.0) -> sp.HermiteSpline:
+    """Three keys ``scale`` apart; at the middle key the outgoing tangent is the incoming
+    one times ``speed``, turned by ``turn`` radians."""
+    points = scale * np.array([[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]]) + [3.0 * scale, -scale]
+    tangent = scale * np.array([1.0, 0.2])
+    rotation = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    tangents_in = np.array([tangent, tangent, tangent])
+    tangents_out = tangents_in.copy()
+    tangents_out[1] = speed * (rotation @ tangent)
+    return sp.HermiteSpline(points, tangents_in=tangents_in, tangents_out=tangents_out)
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1.0, 1e7])
+def test_continuity_threshold_is_scale_relative_between_1e_12_and_1e_6(scale):
+    # Issue 17: the C1/G1 threshold was untested; a tolerance loosened to 1e-5 or tightened
+    # to exact equality passed every other test. rtol = 1e-9 of the curve's size.
+    (exact,) = _hermite_joint(scale).continuity()
+    assert (exact.parametric, exact.geometric) == (1, 1)
+    (rounded,) = _hermite_joint(scale, speed=1 + 1e-12).continuity()
+    assert rounded.parametric == 1
+    (slower,) = _hermite_joint(scale, speed=1 + 1e-6).continuity()
+    assert (slower.parametric, slower.geometric) == (0, 1)   # same direction: G1
+    (turned,) = _hermite_joint(scale, turn=1e-6).continuity()
+    assert (turned.parametric, turned.geometric) == (0, 0)
+    (barely,) = _hermite_joint(scale, turn=1e-12).continuity()
+    assert (barely.parametric, barely.geometric) == (1, 1)
