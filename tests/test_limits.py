@@ -170,3 +170,45 @@ def test_check_summarizes_long_curves() -> None:
     assert lines[5] == ("curves[0] (long): C2 required, below at joint 1 (C1/G1), 2 (C1/G1), "
                         "3 (C1/G1), 4 (C1/G1), 5 (C1/G1) and 2993 more (2998 joints)")
     assert lines[-1] == "1 curve(s) below their minimum continuity"
+
+
+def _limits_table() -> dict[str, str]:
+    """docs/limits.md's table of limits: environment variable -> its default column."""
+    rows = {}
+    for line in (ROOT / "docs" / "limits.md").read_text().splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 4 and cells[2].startswith("`SPLINEVIEW_MAX_"):
+            rows[cells[2].strip("`")] = cells[1]
+    return rows
+
+
+def test_documented_defaults_are_the_constants_in_the_code() -> None:
+    # Issue 17: the doc's numbers were only checked for the variables' names, so a
+    # default changed in the code (or the doc) went unnoticed.
+    import re
+
+    from viewer.export import check, svg
+    from viewer.scene import schema
+
+    table = _limits_table()
+    assert sorted(table) == sorted(spec.variable for spec in LIMITS.values())
+    for spec in LIMITS.values():
+        value = getattr(scene_module, spec.constant)
+        default = table[spec.variable]
+        number = re.match(r"(\d+)(?: \((\d+) (KiB|MiB|GiB)\))?$", default)
+        assert number, f"{spec.variable}: unreadable default {default!r}"
+        assert int(number.group(1)) == value, spec.variable
+        if number.group(2):   # "268435456 (256 MiB)": both figures agree
+            power = {"KiB": 10, "MiB": 20, "GiB": 30}[number.group(3)]
+            assert int(number.group(2)) << power == value, spec.variable
+    text = (ROOT / "docs" / "limits.md").read_text()
+    side = re.search(r"sides are at most (\d+)", text)
+    assert side and int(side.group(1)) == schema.MAX_IMAGE_SIDE
+    joints = re.search(r"for curves of up to (\d+) joints", text)
+    assert joints and int(joints.group(1)) == check.SUMMARY_JOINTS
+    first = re.search(r"names its first (\d+) failing joints", text)
+    assert first and int(first.group(1)) == check.FIRST_BELOW
+    estimate = re.search(r"path ≈ (\d+) bytes a key, control points ≈ (\d+), control graph ≈ "
+                         r"(\d+), tangents or curvature combs ≈ (\d+)", text)
+    assert estimate, "the SVG estimate's figures"
+    assert [int(v) for v in estimate.groups()] == list(svg.SVG_BYTES_PER_KEY.values())

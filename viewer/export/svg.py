@@ -53,13 +53,17 @@ from viewer.layers import (
 )
 from viewer.scene import parse_color
 
-__all__ = ["PERSPECTIVE_TOLERANCE_PX", "scene_to_svg", "write_svg", "bezier_pixels"]
+__all__ = ["PERSPECTIVE_TOLERANCE_PX", "SVG_BYTES_PER_KEY", "scene_to_svg", "write_svg", "bezier_pixels"]
 
 #: Largest allowed distance, in pixels, between an SVG cubic and the true perspective
 #: projection of the piece of curve it stands for (3D cameras only).
 PERSPECTIVE_TOLERANCE_PX = 0.05
 
 _MAX_PIECES_PER_SEGMENT = 256
+#: Bytes per key an export is estimated to take, by what is drawn (``docs/limits.md``):
+#: checked against ``SPLINEVIEW_MAX_SVG_BYTES`` before anything is written. Tangents or
+#: curvature combs share one figure.
+SVG_BYTES_PER_KEY = {"path": 48, "control points": 70, "control graph": 32, "tangents": 150}
 # NB: interior parameters where a projected piece is compared with the true projection.
 _TEST_U = np.array([0.25, 0.5, 0.75])
 
@@ -333,8 +337,10 @@ def scene_to_svg(scene: Any, size: Sequence[int] | None = None) -> str:
     # NB: refused before any work: the text's size estimated from the keys (bytes per key
     # of the path, the control points, the control graph, tangents or combs).
     shown = scene.overlays
-    per_key = 48 + 70 * shown.control_points + 32 * shown.control_graph + 150 * (
-        shown.tangents or shown.curvature_comb)
+    estimate = SVG_BYTES_PER_KEY
+    per_key = estimate["path"] + estimate["control points"] * bool(shown.control_points) \
+        + estimate["control graph"] * bool(shown.control_graph) + estimate["tangents"] * bool(
+            shown.tangents or shown.curvature_comb)
     keys = sum(len(spec.points) for spec in scene.curves)
     check_limit("svg_bytes", per_key * keys, f"SVG export of {keys} keys (estimated)")
     width, height = (int(v) for v in (scene.size if size is None else size))
