@@ -189,3 +189,31 @@ def test_curves_before_a_relayout_keep_their_edits(gl_ctx):
     finally:
         reused.release()
         fresh.release()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_curve_moved_in_place_farther_than_its_size_draws_as_fresh(gl_ctx, dim):
+    """Issue 17: a curve translated in place (same keys, same layout) by more than its own
+    size gets a new origin (the batch's re-origin); redrawn under the same camera, its
+    matrix must be folded again. A reused renderer draws what a fresh one does."""
+    keys = _keys(dim) * 0.5
+    camera = _camera(dim, np.zeros(3), 0.5)
+    shift = np.array([45.0, -30.0, 10.0])[:dim]       # more than the curve's own size
+    other = _spec("b-spline", _keys(dim) * 0.3 + 5.0, "#1f77b4")
+    reused = Renderer(gl_ctx)
+    try:
+        for kind in ("catmull-rom", "natural", "b-spline"):
+            before = _scene([_spec(kind, keys, "#d62728"), other], camera)
+            moved = _scene([_spec(kind, keys + shift, "#d62728"), other], camera)
+            reused.render_image(before)
+            a = reused.render_image(moved)
+            fresh = Renderer(gl_ctx)
+            try:
+                b = fresh.render_image(moved)
+            finally:
+                fresh.release()
+            assert (np.asarray(b)[..., 0].astype(int) - np.asarray(b)[..., 2] > 100).sum() > 20
+            assert np.array_equal(np.asarray(a), np.asarray(b)), _save(
+                f"moved-{kind}-{dim}d", a, b)
+    finally:
+        reused.release()
