@@ -413,44 +413,6 @@ def test_overlay_toggles_are_undoable():
 # ---------------------------------------------------------------------------- overlays
 
 
-def test_continuity_markers_coloured_by_order():
-    # Bezier joints of known order by construction: key 3 C1 (mirrored handles), key 6 G1
-    # (collinear, half as long), key 9 C0 (a corner).
-    points = [[0, 0], [20, 40], [40, 40], [60, 40], [80, 40], [100, 0], [120, -40],
-              [130, -60], [150, -60], [160, -40], [170, 0], [180, 0], [200, 20]]
-    points = np.array(points, float) + [100, 100]
-    editor = Editor(scene_2d("bezier", points=points))
-    editor.key("j")
-    discs = {p.color: p.points for p in editor.overlay_primitives() if p.width == 11.0}
-    colors = ed.CONTINUITY_COLORS
-    assert set(discs) == {colors["C1"], colors["G1"], colors["C0"]}
-    for order, key in (("C1", 3), ("G1", 6), ("C0", 9)):
-        np.testing.assert_allclose(discs[colors[order]], editor.to_pixels(
-            *window_xy(editor, points[key]))[None], atol=1e-9)
-    natural = Editor(scene_2d("natural"))
-    natural.key("j")
-    assert {p.color for p in natural.overlay_primitives()} == {colors["C2"]}
-
-
-def test_curvature_comb_teeth_follow_curvature():
-    editor = Editor(scene_2d("natural"))
-    editor.key("m")
-    teeth = next(p for p in editor.overlay_primitives() if p.shape == "segments")
-    lengths = np.linalg.norm(teeth.ends - teeth.points, axis=1)
-    curve = editor.curve(0)
-    t = np.linspace(0, curve.segments, len(lengths))
-    h = 1e-5
-    t_inner = np.clip(t, h, curve.segments - h)
-    d1 = (curve(t_inner + h) - curve(t_inner - h)) / (2 * h)
-    d2 = (curve(t_inner + h) - 2 * curve(t_inner) + curve(t_inner - h)) / h**2
-    kappa = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / np.linalg.norm(d1, axis=1) ** 3
-    np.testing.assert_allclose(lengths / lengths.max(), kappa / kappa.max(), atol=2e-3)
-    assert lengths.max() == pytest.approx(40.0)
-    tangent_px = d1 / np.linalg.norm(d1, axis=1)[:, None]
-    directions = (teeth.ends - teeth.points) / np.maximum(lengths, 1e-12)[:, None]
-    assert np.abs(np.einsum("ij,ij->i", tangent_px, directions)[lengths > 1]).max() < 1e-3
-
-
 def test_animation_marker_moves_at_constant_speed():
     editor = Editor(scene_2d("natural"))
     editor.scene.animation.duration = 1.0

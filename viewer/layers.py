@@ -75,6 +75,9 @@ __all__ = [
     "window_depth",
     "halo_width",
     "key_markers",
+    "joint_order",
+    "curvature_comb_layer",
+    "continuity_markers_layer",
 ]
 
 RGBA = tuple[float, float, float, float]
@@ -136,6 +139,18 @@ class OverlayStyle:
     halo_depth_constant = 1e-5     # NDC a halo sits behind its stroke, plus
     halo_depth_slope = 1.5         # its depth slope per pixel times this many halo widths
     depth_fade = 0.6               # opacity lost from the nearest to the farthest key
+    comb_color = (0.6, 0.2, 0.7, 0.8)
+    comb_width = 1.0
+    comb_tooth = 40.0              # px, the longest tooth of a curvature comb
+    comb_samples = 12              # teeth per segment (at most comb_teeth_max a curve)
+    comb_teeth_max = 3000
+    continuity_colors = {          # continuity markers, by the order of the joint
+        "C2": (0.10, 0.62, 0.25, 1.0),
+        "C1": (0.12, 0.40, 0.85, 1.0),
+        "G1": (0.95, 0.55, 0.05, 1.0),
+        "C0": (0.85, 0.10, 0.10, 1.0),
+    }
+    continuity_diameter = 11.0     # px
 
 
 @dataclass
@@ -649,6 +664,102 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
     return Layer("control-points", [discs])
 
 
+def joint_order(joint: Any) -> str:
+    """The continuity marker class of a joint (a :func:`splines.analysis.continuity`
+    record): "C2", "C1", "G1" or "C0".
+
+    Examples
+    --------
+    >>> joints = splines.CatmullRomSpline([[0, 0], [1, 1], [2, 0], [3, 1]]).continuity()
+    >>> [joint_order(j) for j in joints]
+    ['C1', 'C1']
+    """
+    if joint.parametric >= 2:
+        return "C2"
+    if joint.parametric == 1:
+        return "C1"
+    if joint.geometric >= 1:
+        return "G1"
+    return "C0"
+
+
+def curvature_comb_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                         ) -> Layer | None:
+    """Each curve's curvature comb, in window pixels: teeth along ``-κN`` (the outside of
+    each bend), ``comb_samples`` a segment, the longest ``comb_tooth`` px long, and the
+    line through their tips.
+
+    ``κN`` comes from :func:`splines.surgery.curvature_vectors`; a tooth's direction is
+    the projection of ``-κN`` at its sample, its length proportional to ``|κ|`` over the
+    curve (in 2D exactly; in 3D as projected).
+    """
+    if not scene.overlays.curvature_comb or not curves:
+        return None
+    from splines import surgery
+
+    layer = Layer("curvature-combs", space="pixels")
+    stroke = Style(style.comb_color, style.comb_width)
+    for curve in curves:
+        count = min(int(curve.segments) * style.comb_samples, style.comb_teeth_max) + 1
+        t = np.linspace(0, curve.segments, count)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            position = _pad3(curve.evaluate(t))
+            kappa = _pad3(surgery.curvature_vectors(curve, t))
+            magnitude = np.linalg.norm(kappa, axis=1)
+            largest = float(np.nanmax(magnitude)) if len(magnitude) else 0.0
+            if not (np.isfinite(largest) and largest > 0):
+                continue
+            # NB: a small step along -κN, projected: its direction on screen, and a length
+            # proportional to |κ| (a perspective foreshortens it with the curve).
+            extent = float(np.ptp(position, axis=0).max()) or 1.0
+            reach = 1e-3 * extent / largest
+            base, base_w = project_to_pixels(position, view.mvp, view.viewport)
+            tip, tip_w = project_to_pixels(position - kappa * reach, view.mvp, view.viewport)
+            offset = tip - base
+            longest = float(np.nanmax(np.linalg.norm(offset, axis=1)))
+            if not (np.isfinite(longest) and longest > 0):
+                continue
+            tips = base + offset * (style.comb_tooth / longest)
+        good = (base_w > 0) & (tip_w > 0) & np.isfinite(base).all(axis=1) \
+            & np.isfinite(tips).all(axis=1)
+        if not good.any():
+            continue
+        layer.primitives.append(Segments(base[good], tips[good], stroke))
+        layer.primitives.append(Polylines([tips[good]], [False], stroke))
+    return layer
+
+
+def continuity_markers_layer(scene: Any, curves: Sequence[Any], view: View,
+                             style: OverlayStyle) -> Layer | None:
+    """A disc at each joint of each curve, coloured by its order (:func:`joint_order`,
+    ``continuity_colors``): C2 green, C1 blue, G1 orange, C0 red — what
+    ``splineview check`` reports, where it is."""
+    if not scene.overlays.continuity_markers or not curves:
+        return None
+    centers: dict[str, list[np.ndarray]] = {order: [] for order in style.continuity_colors}
+    from splines import analysis
+
+    for curve in curves:
+        # NB: analysis numbers a joint by the segment that starts there, i.e. by its t
+        # (Curve.continuity numbers it by the user's key instead).
+        joints = analysis.continuity(curve.coefficients(), curve.closed)
+        if not joints:
+            continue
+        orders = np.array([joint_order(j) for j in joints])
+        where = np.array([j.index for j in joints], dtype=np.float64)
+        positions = curve.evaluate(np.clip(where, 0, curve.segments))
+        for order in centers:
+            chosen = positions[orders == order]
+            if len(chosen):
+                centers[order].append(chosen)
+    layer = Layer("continuity-markers")
+    for order, color in style.continuity_colors.items():
+        if centers[order]:
+            layer.primitives.append(Discs(np.concatenate(_same_dim(centers[order])), color,
+                                          style.continuity_diameter))
+    return layer
+
+
 # ---------------------------------------------------------------------- readable pictures
 
 
@@ -1084,8 +1195,10 @@ SCENE_LAYERS: list[LayerFunction] = [
     convex_hull_layer,
     control_graph_layer,
     curves_layer,
+    curvature_comb_layer,
     tangents_layer,
     control_points_layer,
+    continuity_markers_layer,
     axes_layer,
     legend_layer,
 ]

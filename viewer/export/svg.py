@@ -53,7 +53,8 @@ from viewer.layers import (
 )
 from viewer.scene import parse_color
 
-__all__ = ["PERSPECTIVE_TOLERANCE_PX", "SVG_BYTES_PER_KEY", "scene_to_svg", "write_svg", "bezier_pixels"]
+__all__ = ["PERSPECTIVE_TOLERANCE_PX", "SVG_BYTES_PER_KEY", "scene_to_svg", "write_svg",
+           "bezier_pixels"]
 
 #: Largest allowed distance, in pixels, between an SVG cubic and the true perspective
 #: projection of the piece of curve it stands for (3D cameras only).

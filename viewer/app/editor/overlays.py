@@ -1,9 +1,10 @@
 """What the window draws over the scene for the editor, in framebuffer pixels (y up).
 
-Ghost handles, curvature combs, continuity markers, hover and selection rings, the
-animation marker and the stroke being sketched, as :class:`Primitive`\\ s: polylines,
-segments and discs with a colour and a width. Everything here reads the editor; nothing
-edits it.
+Ghost handles, hover and selection rings, the animation marker and the stroke being
+sketched, as :class:`Primitive`\\ s: polylines, segments and discs with a colour and a
+width. Everything here reads the editor; nothing edits it. Curvature combs and continuity
+markers are scene layers (:func:`viewer.layers.curvature_comb_layer`,
+:func:`viewer.layers.continuity_markers_layer`), drawn by every backend alike.
 
 The window draws them through the shared layer model: :func:`overlay_layer` turns them
 into one :class:`viewer.layers.Layer` in pixel space, drawn by the same renderer code as
@@ -17,9 +18,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from splines import analysis, surgery
 from viewer.camera import project_to_pixels
-from viewer.layers import Discs, Layer, Polylines, Segments, Style
+from viewer.layers import Discs, Layer, OverlayStyle, Polylines, Segments, Style
 
 from .constants import GHOST_KINDS
 from .viewport import pad3
@@ -30,20 +30,14 @@ if TYPE_CHECKING:
 __all__ = ["Primitive", "overlay_primitives", "overlay_layer", "CONTINUITY_COLORS", "HOVER_COLOR",
            "SELECTION_COLOR", "GHOST_COLOR", "COMB_COLOR", "MARKER_COLOR", "STROKE_COLOR"]
 
-#: Continuity marker colours (RGBA), by joint order.
-CONTINUITY_COLORS = {
-    "C2": (0.10, 0.62, 0.25, 1.0),
-    "C1": (0.12, 0.40, 0.85, 1.0),
-    "G1": (0.95, 0.55, 0.05, 1.0),
-    "C0": (0.85, 0.10, 0.10, 1.0),
-}
+#: Continuity marker colours (RGBA), by joint order: the scene layer's (the panel's key).
+CONTINUITY_COLORS = OverlayStyle.continuity_colors
 HOVER_COLOR = (1.0, 0.55, 0.0, 0.55)
 SELECTION_COLOR = (0.95, 0.30, 0.0, 1.0)
 GHOST_COLOR = (0.55, 0.55, 0.85, 1.0)
-COMB_COLOR = (0.6, 0.2, 0.7, 0.8)
+COMB_COLOR = OverlayStyle.comb_color
 MARKER_COLOR = (0.85, 0.1, 0.45, 1.0)
 STROKE_COLOR = (0.15, 0.15, 0.15, 0.8)
-COMB_TOOTH_PIXELS = 40.0   # the longest tooth of a curvature comb
 
 
 @dataclass
@@ -74,21 +68,10 @@ def overlay_primitives(editor: Editor) -> list[Primitive]:
         return project_to_pixels(pad3(np.asarray(points, float)), mvp, viewport)[0]
 
     for index, spec in enumerate(scene.curves):
-        curve = editor.curve(index)
         if overlays.tangents and spec.kind in GHOST_KINDS:
             _, out_tips, _, in_tips = editor.picker.handles(index)
             tips = px(np.concatenate([out_tips, in_tips]))
             primitives.append(Primitive("discs", tips, GHOST_COLOR, 7.0))
-        if overlays.curvature_comb:
-            primitives += _comb(curve, px)
-        if overlays.continuity_markers:
-            joints = editor.cache.memo(index, "joints", lambda curve=curve: analysis.continuity(
-                curve.coefficients(), curve.closed))
-            for order, color in CONTINUITY_COLORS.items():
-                chosen = [j.index for j in joints if _joint_order(j) == order]
-                if chosen:
-                    primitives.append(Primitive("discs", px(curve.evaluate(
-                        np.array(chosen, float))), color, 11.0))
     for pick, color, diameter in ((editor.hover, HOVER_COLOR, 17.0),
                                   (editor.selection, SELECTION_COLOR, 13.0)):
         if pick is not None and pick.curve < len(scene.curves) and \
@@ -122,39 +105,6 @@ def overlay_layer(editor: Editor) -> Layer:
         else:
             layer.primitives.append(Polylines([p.points], [p.closed], style))
     return layer
-
-
-def _joint_order(joint: Any) -> str:
-    """The marker colour class of a joint: C2, C1, G1 or C0."""
-    if joint.parametric >= 2:
-        return "C2"
-    if joint.parametric == 1:
-        return "C1"
-    if joint.geometric >= 1:
-        return "G1"
-    return "C0"
-
-
-def _comb(curve: Any, px: Any) -> list[Primitive]:
-    """Curvature comb: teeth along ``-κN`` (the outside of each bend), the longest
-    :data:`COMB_TOOTH_PIXELS` long; ``κN`` from ``splines.surgery.curvature_vectors``."""
-    count = min(curve.segments * 12, 3000) + 1
-    t = np.linspace(0, curve.segments, count)
-    position = pad3(curve.evaluate(t))
-    kappa = pad3(surgery.curvature_vectors(curve, t))
-    magnitude = np.linalg.norm(kappa, axis=1)
-    if not magnitude.max() > 0:
-        return []
-    extent = float(np.ptp(position, axis=0).max()) or 1.0
-    reach = 1e-3 * extent / magnitude.max()
-    base = px(position)
-    offset = px(position - kappa * reach) - base
-    longest = np.linalg.norm(offset, axis=1).max()
-    if not np.isfinite(longest) or longest <= 0:
-        return []
-    tips = base + offset * (COMB_TOOTH_PIXELS / longest)
-    return [Primitive("segments", base, COMB_COLOR, 1.0, ends=tips),
-            Primitive("polyline", tips, COMB_COLOR, 1.0)]
 
 
 def _marker(marker: tuple[np.ndarray, np.ndarray, np.ndarray], px: Any, size: float
