@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import splines as sp
+from viewer.camera import frame_bounds
 from viewer.scene import (
     KIND_FIELDS,
     KINDS,
@@ -181,7 +182,9 @@ def test_minimal_file_gets_documented_defaults() -> None:
     text = '{"version": 1, "curves": [{"kind": "natural", "points": [[0, 0], [1, 1]]}]}'
     scene = Scene.loads(text)
     assert scene.size == (800, 600) and scene.background == "#ffffff"
-    assert scene.camera == Camera(mode="2d", bounds=(0.0, 0.0, 800.0, 600.0))
+    # No camera in the file: the keys framed (issue 17; the default 800 x 600 pixel
+    # bounds drew them as a dot in a corner).
+    assert scene.camera == Camera(mode="2d", bounds=frame_bounds([[0, 0], [1, 1]], (800, 600)))
     assert scene.overlays == Overlays(control_points=True, control_graph=True)
     assert not scene.overlays.convex_hull and not scene.overlays.tangents
     assert scene.animation == Animation(curve=0, duration=4.0, shape="arrow", size=16.0)

@@ -34,6 +34,10 @@ __all__ = [
     "view_projection",
     "project_to_pixels",
     "gl_matrix",
+    "FRAME_MARGIN",
+    "FRAME_DIRECTION",
+    "frame_bounds",
+    "frame_eye",
 ]
 
 
@@ -347,3 +351,100 @@ def local_origin(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:
     guess = np.where(np.isfinite(centre[:dim]), centre[:dim], 0.5 * (lo + hi))
     origin[:dim] = np.clip(guess, lo, hi)
     return origin
+
+
+#: Margin around framed keys, as a fraction of their largest extent (each side).
+FRAME_MARGIN = 0.08
+#: The direction (from the target to the eye) of a 3D view framed from nothing.
+FRAME_DIRECTION = (0.45, 0.35, 0.82)
+
+
+def _keys_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3) or not len(pts):
+        raise ValueError(f"points: expected shape (n, 2) or (n, 3) with n > 0, got {pts.shape}")
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts):
+        raise ValueError("points: no finite point to frame")
+    return pts.min(axis=0), pts.max(axis=0)
+
+
+def frame_bounds(
+    points: np.ndarray, viewport_size: Sequence[int], *, left: float = 0.0,
+    aspect: str = "equal",
+) -> tuple[float, float, float, float]:
+    """2D camera bounds that show ``points`` with :data:`FRAME_MARGIN` around them.
+
+    The one framing rule of a 2D view: the loader's for a scene file without a camera, and
+    the window's ``f``. With ``aspect="equal"`` the bounds have the viewport's aspect (one
+    unit as long in x as in y), the keys centred in the part of the picture right of the
+    fraction ``left`` of its width (what a panel covers, 0 to 0.5); with ``"fill"`` they
+    are the keys' box plus the margin (stretched to the picture, ``left`` ignored). A box
+    flat in one axis gets the margin of the other.
+
+    Examples
+    --------
+    >>> frame_bounds(np.array([[0.0, 0.0], [100.0, 50.0]]), (200, 100))
+    (-16.0, -8.0, 116.0, 58.0)
+    >>> frame_bounds(np.array([[0.0, 0.0], [100.0, 50.0]]), (200, 100), left=0.5)[0] < -100
+    True
+    """
+    low, high = _keys_box(points)
+    low, high = low[:2], high[:2]
+    centre = (low + high) / 2
+    extent = float(np.max(high - low)) or max(float(np.abs(centre).max()) * 1e-3, 1.0)
+    half = np.maximum((high - low) / 2 + FRAME_MARGIN * extent, FRAME_MARGIN * extent)
+    if aspect == "fill":
+        return tuple(float(v) for v in (*(centre - half), *(centre + half)))
+    width, height = _viewport(viewport_size)
+    left = float(np.clip(left, 0.0, 0.5)) if np.isfinite(left) else 0.0
+    # Scene units per pixel that fit the keys into the free part, and bounds of the
+    # viewport's aspect that put their centre in the middle of that part.
+    units = max(2 * half[0] / ((1 - left) * width), 2 * half[1] / height)
+    x0 = centre[0] - (left + (1 - left) / 2) * width * units
+    y0 = centre[1] - height * units / 2
+    return (float(x0), float(y0), float(x0 + width * units), float(y0 + height * units))
+
+
+def frame_eye(
+    points: np.ndarray, viewport_size: Sequence[int], *,
+    direction: Sequence[float] = FRAME_DIRECTION, up: Sequence[float] = (0.0, 1.0, 0.0),
+    fov: float = 45.0, left: float = 0.0,
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """``(eye, target)`` of a 3D camera looking along ``-direction`` that shows every one
+    of ``points``, the 3D counterpart of :func:`frame_bounds`.
+
+    The keys' bounding sphere, its radius grown by :data:`FRAME_MARGIN`,
+    fits the narrower of the vertical ``fov`` and the horizontal one of the part of the
+    picture right of ``left`` (a fraction of the width), whose middle the keys' centre
+    projects to.
+
+    Examples
+    --------
+    >>> eye, target = frame_eye(np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]]), (100, 100),
+    ...                         direction=(0.0, 0.0, 1.0))
+    >>> target, round(eye[2], 3)
+    ((1.0, 0.0, 0.0), 2.822)
+    """
+    low, high = _keys_box(points)
+    low, high = np.pad(low, (0, 3 - len(low))), np.pad(high, (0, 3 - len(high)))
+    centre = (low + high) / 2
+    radius = 0.5 * float(np.linalg.norm(high - low)) or 1.0
+    way = np.asarray(direction, dtype=np.float64)
+    if not (np.isfinite(way).all() and np.linalg.norm(way) > 0):
+        way = np.asarray(FRAME_DIRECTION)
+    way = way / np.linalg.norm(way)
+    width, height = _viewport(viewport_size)
+    left = float(np.clip(left, 0.0, 0.5)) if np.isfinite(left) else 0.0
+    half_fov = np.radians(float(fov)) / 2
+    fit = min(half_fov, float(np.arctan(np.tan(half_fov) * width / height * (1 - left))))
+    distance = (1 + FRAME_MARGIN) * radius / np.sin(fit)
+    target = centre
+    if left > 0.0:
+        # Slide sideways so that the centre projects to the middle of the free part.
+        right = np.cross(-way, np.asarray(up, dtype=np.float64))
+        if np.linalg.norm(right) > 1e-12:
+            right /= np.linalg.norm(right)
+            target = target - right * left * distance * np.tan(half_fov) * width / height
+    eye = target + way * distance
+    return tuple(float(v) for v in eye), tuple(float(v) for v in target)

@@ -1163,31 +1163,29 @@ def _one_line(match: re.Match[str]) -> str:
 
 
 def _framing_camera(points: np.ndarray, size: tuple[int, int]) -> Camera:
-    """A camera that shows ``points`` with a margin."""
+    """A camera that shows ``points`` with a margin: 2D keys in a 2D view, 3D ones in a
+    3D view from above and to the side (:func:`viewer.camera.frame_bounds`,
+    :func:`viewer.camera.frame_eye`, the framing of the window's ``f`` too).
+
+    The default for a scene file without a camera, and for :meth:`Scene.from_points`.
+    """
+    from viewer.camera import frame_bounds, frame_eye
+
     points = np.asarray(points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] not in (2, 3) or not len(points):
+    if points.ndim != 2 or points.shape[1] not in (2, 3) or not np.isfinite(points).all(
+            axis=1).any():
         return Camera()
-    low, high = points.min(axis=0), points.max(axis=0)
-    centre, extent = (low + high) / 2, float(np.max(high - low)) or 1.0
     if points.shape[1] == 2:
-        half = (high - low) / 2 + 0.08 * extent
-        half = np.maximum(half, 0.08 * extent)
-        aspect = size[0] / size[1]
-        half = np.maximum(half, [half[1] * aspect, half[0] / aspect])
-        return Camera(
-            mode="2d", bounds=tuple(float(v) for v in (*(centre - half), *(centre + half)))
-        )
-    radius = 0.5 * float(np.linalg.norm(high - low)) or 1.0
-    direction = np.array([0.45, 0.35, 0.82]) / np.linalg.norm([0.45, 0.35, 0.82])
-    distance = 1.15 * radius / math.sin(math.radians(45.0) / 2)
-    eye = centre + distance * direction
-    return Camera(
-        mode="3d",
-        eye=tuple(float(v) for v in eye),
-        target=tuple(float(v) for v in centre),
-        up=(0.0, 1.0, 0.0),
-        fov=45.0,
-    )
+        return Camera(mode="2d", bounds=frame_bounds(points, size))
+    eye, target = frame_eye(points, size)
+    return Camera(mode="3d", eye=eye, target=target, up=(0.0, 1.0, 0.0), fov=45.0)
+
+
+def _keys_of(curves: list[CurveSpec]) -> np.ndarray:
+    """Every key of ``curves``, (n, 3) when any curve is 3D, else (n, 2)."""
+    arrays = [np.asarray(spec.points, dtype=np.float64) for spec in curves]
+    dim = max(a.shape[1] for a in arrays)
+    return np.concatenate([np.pad(a, ((0, 0), (0, dim - a.shape[1]))) for a in arrays])
 
 
 # --------------------------------------------------------------------------- from the file types
@@ -1215,6 +1213,10 @@ def _build(document: Any) -> Scene:
     if total > most:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
                                    f"{most} for one scene", "scene_points")
+    if "camera" not in given and scene.curves:
+        # NB: the default camera shows (0, 0)-(800, 600): keys elsewhere, or a few units
+        # across, were a dot in a corner. A file without a camera shows its keys framed.
+        scene.camera = _framing_camera(_keys_of(scene.curves), scene.size)
     if "animation" in given:
         scene.animation = Animation(**_schema.given(given["animation"]))
     if "surfaces" in given:

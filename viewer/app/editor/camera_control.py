@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from viewer.camera import frame_bounds, frame_eye
 from viewer.scene import Camera, Scene
 
 from .constants import ORBIT_RADIANS_PER_UNIT, ZOOM_PER_WHEEL_STEP
@@ -118,44 +119,16 @@ class CameraController:
         points = self._all_points()
         if not len(points):
             return False
-        left = float(np.clip(left, 0.0, 0.5)) if np.isfinite(left) else 0.0
-        low, high = points.min(axis=0), points.max(axis=0)
-        centre = (low + high) / 2
-        extent = float(np.max(high - low)) or 1.0
+        # NB: one framing rule with the loader's (viewer.camera.frame_bounds / frame_eye).
         camera = self.scene.camera
-        width, height = self.viewport.framebuffer_size
+        size = self.viewport.framebuffer_size
         if camera.mode == "2d":
-            half = np.maximum((high - low)[:2] / 2 + 0.08 * extent, 0.08 * extent)
-            if left == 0.0:
-                camera.bounds = tuple(float(v) for v in (*(centre[:2] - half),
-                                                           *(centre[:2] + half)))
-                return True
-            # Scene units per pixel that fit the keys into the free part, and bounds of
-            # the window's own aspect that put their centre in the middle of that part.
-            units = max(2 * half[0] / ((1 - left) * width), 2 * half[1] / height)
-            x0 = centre[0] - (left + (1 - left) / 2) * width * units
-            y0 = centre[1] - height * units / 2
-            camera.bounds = (float(x0), float(y0), float(x0 + width * units),
-                             float(y0 + height * units))
+            camera.bounds = frame_bounds(points[:, :2], size, left=left,
+                                         aspect=getattr(camera, "aspect", "equal"))
         else:
-            radius = 0.5 * float(np.linalg.norm(high - low)) or 1.0
-            direction = np.array(camera.eye, float) - np.array(camera.target, float)
-            direction /= np.linalg.norm(direction)
-            aspect = width / height * (1 - left)
-            half_fov = math.radians(camera.fov) / 2
-            fit = min(half_fov, math.atan(math.tan(half_fov) * aspect))
-            distance = 1.1 * radius / math.sin(fit)
-            target = centre.astype(float)
-            if left > 0.0:
-                # Slide the camera sideways so that the centre projects to the middle of
-                # the free part (NDC x = left).
-                right = np.cross(-direction, np.array(camera.up, float))
-                if np.linalg.norm(right) > 1e-12:
-                    right /= np.linalg.norm(right)
-                    shift = left * distance * math.tan(half_fov) * width / height
-                    target = target - right * shift
-            camera.target = tuple(float(v) for v in target)
-            camera.eye = tuple(float(v) for v in target + direction * distance)
+            camera.eye, camera.target = frame_eye(
+                points, size, direction=np.subtract(camera.eye, camera.target, dtype=float),
+                up=camera.up, fov=camera.fov, left=left)
         return True
 
     def toggle_view(self, left: float = 0.0) -> None:
