@@ -185,7 +185,8 @@ def test_minimal_file_gets_documented_defaults() -> None:
     # No camera in the file: the keys framed (issue 17; the default 800 x 600 pixel
     # bounds drew them as a dot in a corner).
     assert scene.camera == Camera(mode="2d", bounds=frame_bounds([[0, 0], [1, 1]], (800, 600)))
-    assert scene.overlays == Overlays(control_points=True, control_graph=True)
+    # Automatic control points and graph: shown while the keys are sparse (issue 17).
+    assert scene.overlays == Overlays(control_points=None, control_graph=None)
     assert not scene.overlays.convex_hull and not scene.overlays.tangents
     assert scene.animation == Animation(curve=0, duration=4.0, shape="arrow", size=16.0)
     curve = scene.curves[0]

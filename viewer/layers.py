@@ -76,6 +76,8 @@ __all__ = [
     "halo_width",
     "key_markers",
     "joint_order",
+    "keys_sparse",
+    "overlay_shown",
     "curvature_comb_layer",
     "continuity_markers_layer",
 ]
@@ -118,6 +120,10 @@ class OverlayStyle:
     point_marker_cell = 4.5        # px: keys closer than about this share one marker;
     point_dense_ratio = 3.0        # a curve with this many keys per such marker or more
     point_dense_cell = 20.0        # keeps one marker per this many px instead
+    # Automatic control points and graph (overlays left null): shown for a curve whose
+    # keys are at least this many px apart on screen (the median gap), i.e. two marker
+    # diameters: at least half of the curve between its markers stays in view.
+    auto_key_spacing = 18.0
     grid_contrast = 0.2            # the grid: this far from the background toward black/white
     grid_width = 1.0
     grid_lines = 12                # about this many lines across the grid's longer side
@@ -525,13 +531,96 @@ def convex_hull_layer(scene: Any, curves: Sequence[Any], view: View, style: Over
     return layer
 
 
+def keys_sparse(curves: Sequence[Any], view: View, style: OverlayStyle) -> np.ndarray:
+    """Per curve, whether its keys are sparse on screen: the median gap between
+    consecutive keys (window pixels) is at least ``style.auto_key_spacing``.
+
+    What automatic control points and control graphs (``null`` in the scene) follow: a
+    traced contour or a price series of a key per pixel reads as a curve, not as a band
+    of markers. Keys behind a perspective eye are left out; a curve with none in front
+    is not sparse.
+
+    Returns
+    -------
+    (len(curves),) bool
+
+    Examples
+    --------
+    >>> from viewer.camera import orthographic
+    >>> view = View(orthographic(0, 100, 0, 100), (100, 100), False)
+    >>> few = splines.CatmullRomSpline([[10, 10], [50, 80], [90, 10]])
+    >>> many = splines.CatmullRomSpline(np.c_[np.linspace(0, 100, 200), np.zeros(200)])
+    >>> keys_sparse([few, many], view, OverlayStyle()).tolist()
+    [True, False]
+    """
+    if not curves:
+        return np.zeros(0, dtype=bool)
+    keys = _same_dim([np.asarray(curve.points, dtype=np.float64) for curve in curves])
+    lengths = np.array([len(k) for k in keys])
+    pixels, clip_w = project_to_pixels(np.concatenate(keys), view.mvp, view.viewport)
+    pixels[~(clip_w > 0)] = np.nan
+    owner = np.repeat(np.arange(len(curves)), lengths)
+    with np.errstate(invalid="ignore"):
+        gaps = np.linalg.norm(np.diff(pixels, axis=0), axis=1)
+    same = owner[1:] == owner[:-1]
+    counted = same & np.isfinite(gaps)
+    wide = counted & (gaps >= style.auto_key_spacing)
+    # The median gap is wide when at least half of the curve's gaps are.
+    total = np.bincount(owner[1:][counted], minlength=len(curves))
+    many = np.bincount(owner[1:][wide], minlength=len(curves))
+    return (total > 0) & (2 * many >= total)
+
+
+def _shown_curves(value: bool | None, curves: Sequence[Any], view: View,
+                  style: OverlayStyle) -> np.ndarray:
+    """Per curve, whether an overlay set to ``value`` (None: automatic) is drawn for it."""
+    if value is None:
+        return keys_sparse(curves, view, style)
+    return np.full(len(curves), bool(value))
+
+
+def overlay_shown(scene: Any, name: str, viewport: Sequence[int],
+                  style: OverlayStyle | None = None,
+                  curves: Sequence[Any] | None = None) -> bool:
+    """Whether overlay ``name`` is drawn for at least one curve of ``scene`` in a picture
+    of ``viewport`` pixels, its automatic value (None) resolved as the layers resolve it:
+    what a toggle in the window turns off. ``curves``: ``spec.to_curve()`` of each curve,
+    when the caller has them.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> overlay_shown(Scene.demo(), "control_points", (1200, 800))
+    True
+    """
+    value = getattr(scene.overlays, name)
+    if value is not None or not scene.curves:
+        return bool(value)
+    width, height = (int(v) for v in viewport)
+    view = View(view_projection(scene.camera, (width, height)), (width, height),
+                scene.camera.mode == "3d")
+    style = style or OverlayStyle()
+    if name in ("control_points", "control_graph"):
+        if curves is None:
+            with np.errstate(over="ignore", invalid="ignore"):
+                curves = [spec.to_curve() for spec in scene.curves]
+        return bool(keys_sparse(curves, view, style).any())
+    if name == "legend":
+        return bool(_legend_entries(scene))
+    return view.three_d
+
+
 def control_graph_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                         ) -> Layer | None:
-    """The polyline through each curve's keys (one stroke for all curves)."""
-    if not scene.overlays.control_graph or not curves:
+    """The polyline through each curve's keys (one stroke for all curves); automatic
+    (``null``), only through the keys of curves whose keys are sparse (:func:`keys_sparse`)."""
+    if scene.overlays.control_graph is False or not curves:
         return None
-    paths = _same_dim([curve.points for curve in curves])
-    graph = Polylines(paths, [bool(curve.closed) for curve in curves],
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_graph, curves, view, style))
+    if not chosen.size:
+        return None
+    paths = _same_dim([curves[i].points for i in chosen])
+    graph = Polylines(paths, [bool(curves[i].closed) for i in chosen],
                       Style(style.control_graph_color, style.control_graph_width))
     return Layer("control-graphs", [graph], depth_test=view.three_d)
 
@@ -648,6 +737,9 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
                          ) -> Layer | None:
     """Every key as a rimmed disc, on top of everything (even in 3D: keys stay pickable).
 
+    Automatic (``null``): only the keys of curves whose keys are sparse on screen
+    (:func:`keys_sparse`); ``true``: every curve's, thinned as follows.
+
     Keys closer together on screen than half a marker share one marker (:func:`thin_out`).
     A dense curve — one whose keys share those cells three to one or more (keys under
     about 1.5 px apart: a traced contour, a coastline) — keeps one marker per
@@ -655,9 +747,12 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
     apart with the curve visible between them, not a chain of rings hiding it. The same
     rule holds in every backend, because they all draw these layers.
     """
-    if not scene.overlays.control_points or not curves:
+    if scene.overlays.control_points is False or not curves:
         return None
-    keys = _same_dim([curve.points for curve in curves])
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_points, curves, view, style))
+    if not chosen.size:
+        return None
+    keys = _same_dim([curves[i].points for i in chosen])
     centers = np.concatenate(keys)[key_markers(keys, view, style)]
     discs = Discs(centers, style.point_rim_color, style.point_diameter,
                   style.point_fill_color, style.point_fill_diameter)

@@ -256,7 +256,10 @@ def horse() -> Scene:
     contours = measure.find_contours(data.horse().astype(float), 0.5)
     contour = max(contours, key=len)[:, ::-1] * [1.0, -1.0]   # (x, y up)
     assert len(contour) > 2000
-    return Scene.from_points(contour, kind="catmull-rom", size=(400, 340))
+    scene = Scene.from_points(contour, kind="catmull-rom", size=(400, 340))
+    # Asked for (automatic ones leave a dense curve without markers): the thinning rule.
+    scene.overlays.control_points = scene.overlays.control_graph = True
+    return scene
 
 
 def test_dense_contour_shows_its_curve(renderer, horse):

@@ -67,14 +67,20 @@ def _label(name: str) -> str:
     return name.replace("_", " ")
 
 
+#: What an automatic (None) overlay follows, as the panel's tooltip says.
+_AUTOMATIC = {"legend": "on when a curve has a name",
+              "control_points": "on for curves whose keys are sparse on screen",
+              "control_graph": "on for curves whose keys are sparse on screen"}
+
+
 def _shown(editor: Editor, name: str, value: bool | None) -> bool:
     """Whether overlay ``name`` is drawn; None is "automatic" (``viewer.scene.Overlays``:
-    the legend when a curve has a name, the others in 3D)."""
+    :func:`viewer.layers.overlay_shown`)."""
     if value is not None:
         return bool(value)
-    if name == "legend":
-        return any(spec.name for spec in editor.scene.curves)
-    return editor.scene.camera.mode == "3d"
+    from viewer.layers import overlay_shown
+
+    return overlay_shown(editor.scene, name, editor.framebuffer_size, curves=editor.curves())
 
 
 class Panel:
@@ -326,8 +332,7 @@ class Panel:
             changed, _ = imgui.checkbox(f"{label}##{field.name}", shown)
             self._track(f"overlay:{field.name}")
             if value is None and imgui.is_item_hovered():
-                imgui.set_tooltip("automatic: " + ("on when a curve has a name"
-                                                   if field.name == "legend" else "on in 3D"))
+                imgui.set_tooltip("automatic: " + _AUTOMATIC.get(field.name, "on in 3D"))
             if changed:
                 editor.set_overlay(field.name, not shown)
         if overlays.continuity_markers:

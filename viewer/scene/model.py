@@ -628,8 +628,12 @@ class Camera:
 class Overlays:
     """Which helpers are drawn with every curve.
 
-    ``legend``, ``grid``, ``axes``, ``halo`` and ``depth_fade`` may be None, "automatic":
-    the legend is shown when a curve has a ``name``; the ground grid, the axis gizmo, the
+    ``control_points``, ``control_graph``, ``legend``, ``grid``, ``axes``, ``halo`` and
+    ``depth_fade`` may be None, "automatic": a curve's control points and control graph are
+    shown while its keys are sparse on screen (their median spacing at least
+    ``viewer.layers.OverlayStyle.auto_key_spacing`` pixels), so that dense data (a traced
+    contour, a price series) reads as a curve; ``true`` shows them whatever the density.
+    The legend is shown when a curve has a ``name``; the ground grid, the axis gizmo, the
     halos (a background-coloured gap around each stroke, so that a nearer stroke cuts a
     farther one where they cross) and the depth fade (farther strokes fainter) are shown
     in 3D and not in 2D. ``axes`` in 2D draws axes with ticks and labels along the left
@@ -638,14 +642,14 @@ class Overlays:
 
     Examples
     --------
-    >>> Overlays(convex_hull=True).control_points
+    >>> Overlays(convex_hull=True).control_points is None   # automatic: sparse keys
     True
     >>> Overlays().grid is None     # automatic: on in 3D
     True
     """
 
-    control_points: bool = True
-    control_graph: bool = True
+    control_points: bool | None = None
+    control_graph: bool | None = None
     convex_hull: bool = False
     tangents: bool = False
     curvature_comb: bool = False

@@ -235,8 +235,10 @@ class CameraFile(Struct, forbid_unknown_fields=True, kw_only=True):
 class OverlaysFile(Struct, forbid_unknown_fields=True, kw_only=True):
     """Which helpers are drawn with every curve."""
 
-    control_points: Maybe[bool] = UNSET
-    control_graph: Maybe[bool] = UNSET
+    # NB: null (or absent) is "automatic" for control_points and control_graph too: shown
+    # while a curve's keys are sparse on screen (viewer.layers.keys_sparse).
+    control_points: Maybe[bool | None] = UNSET
+    control_graph: Maybe[bool | None] = UNSET
     convex_hull: Maybe[bool] = UNSET
     tangents: Maybe[bool] = UNSET
     curvature_comb: Maybe[bool] = UNSET

@@ -638,8 +638,12 @@ class Editor:
             self.status = "alpha: select a catmull-rom curve"
 
     def toggle_overlay(self, name: str) -> None:
-        """Show or hide one of ``scene.overlays``' fields (undoable, saved with the scene)."""
-        self.set_overlay(name, not getattr(self.scene.overlays, name))
+        """Show or hide one of ``scene.overlays``' fields (undoable, saved with the scene);
+        an automatic one (None) turns to the opposite of what is drawn now."""
+        from viewer.layers import overlay_shown
+
+        self.set_overlay(name, not overlay_shown(self.scene, name, self.framebuffer_size,
+                                                 curves=self.curves()))
 
     def set_overlay(self, name: str, value: bool | None) -> bool:
         """Set one of ``scene.overlays``' fields (None: automatic, where the field allows
