@@ -1148,63 +1148,149 @@ def _fit_text(text: str, size: float, room: float) -> str:
     return text[:low] + "…"
 
 
-def _occupancy(curves: Sequence[Any], view: View) -> np.ndarray:
-    """Window pixels of points along the curves, (n, 2): what a legend should not cover."""
-    parts = []
-    for curve in curves:
+_LEGEND_CELL = 4.0   # px: the grid the legend's placement measures what it would cover in
+
+
+def _trace(paths: Sequence[np.ndarray], step: float, limit: float) -> np.ndarray:
+    """Points at most ``step`` apart along polylines of window pixels (each (n, 2)),
+    pieces longer than ``limit`` px traced with fewer (they cross the picture at most)."""
+    paths = [p for p in paths if len(p)]
+    if not paths:
+        return np.zeros((0, 2))
+    points = np.concatenate(paths)
+    owner = np.repeat(np.arange(len(paths)), [len(p) for p in paths])
+    a, b = points[:-1], points[1:]
+    with np.errstate(invalid="ignore", over="ignore"):
+        length = np.linalg.norm(b - a, axis=1)
+    good = (owner[1:] == owner[:-1]) & np.isfinite(length)
+    a, b, length = a[good], b[good], length[good]
+    count = np.clip(np.ceil(length / step), 1, max(1.0, np.ceil(limit / step))).astype(np.int64)
+    first = np.cumsum(count) - count
+    piece = np.repeat(np.arange(len(count)), count)
+    fraction = (np.arange(int(count.sum())) - first[piece]) / count[piece]
+    traced = a[piece] + (b - a)[piece] * fraction[:, None]
+    ends = np.concatenate([points[np.flatnonzero(owner[1:] != owner[:-1])], points[-1:]])
+    return np.concatenate([traced, ends[np.isfinite(ends).all(axis=1)]])
+
+
+def _occupancy(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+               ) -> np.ndarray:
+    """What a legend should not cover: (rows, cols) bool over cells of ``_LEGEND_CELL``
+    px (row 0 at the bottom), True where a curve's stroke, a key marker or the control
+    graph is drawn, or where the axes (2D) or the gizmo (3D) are."""
+    width, height = view.viewport
+    cell = _LEGEND_CELL
+    grid = np.zeros((int(np.ceil(height / cell)), int(np.ceil(width / cell))), dtype=bool)
+    markers = _shown_curves(scene.overlays.control_points, curves, view, style) \
+        if scene.overlays.control_points is not False else np.zeros(len(curves), dtype=bool)
+    graphs = _shown_curves(scene.overlays.control_graph, curves, view, style) \
+        if scene.overlays.control_graph is not False else np.zeros(len(curves), dtype=bool)
+    radius = 2.0 + max([0.5 * float(spec.width) for spec in scene.curves] or [0.0])
+    if markers.any():
+        radius = max(radius, 0.5 * style.point_diameter + 1.0)
+    paths = []
+    for index, curve in enumerate(curves):
         per_segment = max(1, min(16, 4000 // max(int(curve.segments), 1)))
         points = curve.sample(per_segment) if curve.segments <= 4000 else curve.points
-        points = np.concatenate(_same_dim([points, curve.points]))  # and the key markers
-        pixels, clip_w = project_to_pixels(points, view.mvp, view.viewport)
-        parts.append(pixels[(clip_w > 0) & np.isfinite(pixels).all(axis=1)])
-    return np.concatenate(parts) if parts else np.zeros((0, 2))
+        lines = [points, curve.points] if graphs[index] else [points]
+        for line in lines:
+            pixels, clip_w = project_to_pixels(line, view.mvp, view.viewport)
+            pixels[~(clip_w > 0)] = np.nan
+            paths.append(pixels)
+    traced = _trace(paths, cell / 2, 2.0 * (width + height))
+    inside = (traced[:, 0] >= -radius) & (traced[:, 0] < width + radius) \
+        & (traced[:, 1] >= -radius) & (traced[:, 1] < height + radius)
+    traced = traced[inside]
+    reach = int(np.ceil(radius / cell))
+    cols = np.floor(traced[:, 0] / cell).astype(np.int64)
+    rows = np.floor(traced[:, 1] / cell).astype(np.int64)
+    # Each traced point marks the cells within its stroke's radius (a square of them).
+    for dy in range(-reach, reach + 1):
+        for dx in range(-reach, reach + 1):
+            r, c = rows + dy, cols + dx
+            ok = (r >= 0) & (r < grid.shape[0]) & (c >= 0) & (c < grid.shape[1])
+            grid[r[ok], c[ok]] = True
+    if shown(scene.overlays.axes, view.three_d):
+        if view.three_d:   # the gizmo's square
+            side = int(np.ceil((style.gizmo_centre[0] + style.gizmo_length + 16) / cell))
+            grid[:side, :side] = True
+        else:              # the tick labels along the left and bottom edges
+            grid[:, : int(np.ceil(40.0 / cell))] = True
+            grid[: int(np.ceil(24.0 / cell)), :] = True
+    return grid
+
+
+def _legend_place(grid: np.ndarray, box: tuple[float, float], margin: float,
+                  viewport: tuple[int, int]) -> tuple[float, float, int]:
+    """Where a legend box of ``box`` = (width, height) px goes: ``(x, y, covered)``, its
+    lowest corner in window pixels and how many occupied cells it would cover (-1: it
+    does not fit the picture).
+
+    A free corner first (top right, top left, bottom right, bottom left); else the free
+    place nearest to a corner; else the least covered place (ties: nearest a corner).
+    """
+    cell = _LEGEND_CELL
+    width, height = viewport
+    box_w, box_h = float(box[0]), float(box[1])
+    if box_w > width - 2 * margin or box_h > height - 2 * margin:
+        return (float(margin), float(height - margin - box_h), -1)
+    table = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int64)
+    table[1:, 1:] = grid.cumsum(axis=0).cumsum(axis=1)
+
+    def covered(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Occupied cells under boxes with lowest corners (x, y), arrays of pixels."""
+        c0 = np.clip(np.floor(x / cell).astype(np.int64), 0, grid.shape[1])
+        r0 = np.clip(np.floor(y / cell).astype(np.int64), 0, grid.shape[0])
+        c1 = np.clip(np.ceil((x + box_w) / cell).astype(np.int64), 0, grid.shape[1])
+        r1 = np.clip(np.ceil((y + box_h) / cell).astype(np.int64), 0, grid.shape[0])
+        return table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0]
+
+    right, top = width - margin - box_w, height - margin - box_h
+    corners = np.array([(right, top), (margin, top), (right, margin), (margin, margin)])
+    at_corners = covered(corners[:, 0], corners[:, 1])
+    free = np.flatnonzero(at_corners == 0)
+    if free.size:
+        x, y = corners[free[0]]
+        return (float(x), float(y), 0)
+    # Every place a cell apart between the margins, and the corners' distance to break ties.
+    xs = np.concatenate([np.arange(margin, right, cell), [right]])
+    ys = np.concatenate([np.arange(margin, top, cell), [top]])
+    x, y = np.meshgrid(xs, ys)
+    counts = covered(x, y)
+    distance = np.min([np.hypot(x - cx, y - cy) for cx, cy in corners], axis=0)
+    score = counts * (10.0 * (width + height)) + distance
+    best = np.unravel_index(int(np.argmin(score)), score.shape)
+    return (float(x[best]), float(y[best]), int(counts[best]))
 
 
 def legend_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                  ) -> Layer | None:
-    """The curves' names beside colour swatches, framed, in the emptiest corner.
+    """The curves' names beside colour swatches, framed, where it covers no data.
 
     Shown when a curve has a ``name`` (``overlays.legend`` null), or always with
-    ``overlays.legend: true``. The corner is the one (top right, top left, bottom right,
-    bottom left, in that order of preference) that the fewest points of the curves fall
-    in, leaving out the corners the axes take.
+    ``overlays.legend: true``. It goes to the first free corner (top right, top left,
+    bottom right, bottom left) — free of the curves' strokes, their markers and control
+    graphs, and of the axes; when every corner is taken, to the free place nearest a
+    corner (a gap between the curves, or outside their box), in smaller text if it fits
+    nowhere at full size; and where nothing is free, to the least covered place.
     """
-    import viewer.fonts as fonts
-
     entries = _legend_entries(scene)
     if not entries:
         return None
     width, height = view.viewport
-    size, row, pad = style.legend_text_size, style.legend_row, style.legend_padding
+    grid = _occupancy(scene, curves, view, style)
     margin = style.legend_margin
-    # What fits: as many rows as the picture is tall (the last one says how many more),
-    # labels as long as it is wide (cut with an ellipsis).
-    rows = max(1, int((height - 2 * margin - 2 * pad - size) // row) + 1)
-    if len(entries) > rows:
-        entries = [*entries[: rows - 1], (f"and {len(entries) - rows + 1} more", None)]
-    room = max(width - 2 * margin - 2 * pad - style.legend_swatch - 8, 4 * size)
-    entries = [(_fit_text(label, size, room), spec) for label, spec in entries]
-    text_width = max(fonts.text_width(label, size) for label, _ in entries)
-    box_w = 2 * pad + style.legend_swatch + 8 + text_width
-    box_h = 2 * pad + row * (len(entries) - 1) + size
-    axes = shown(scene.overlays.axes, view.three_d)
-    low_x = margin + (40.0 if axes and not view.three_d else 0.0)
-    low_y = margin + (24.0 if axes and not view.three_d else 0.0)
-    corners = [(width - margin - box_w, height - margin - box_h),   # top right
-               (low_x, height - margin - box_h),                      # top left
-               (width - margin - box_w, low_y),                       # bottom right
-               (low_x, low_y)]                                        # bottom left
-    if axes and view.three_d:
-        corners.pop()  # the gizmo's
-    pixels = _occupancy(curves, view)
-
-    def covered(corner: tuple[float, float]) -> int:
-        x, y = corner
-        inside = ((pixels[:, 0] > x - 4) & (pixels[:, 0] < x + box_w + 4)
-                  & (pixels[:, 1] > y - 4) & (pixels[:, 1] < y + box_h + 4))
-        return int(inside.sum())
-
-    x, y = min(corners, key=covered)  # NB: min keeps the first of equal corners
+    for scale in (1.0, 0.85, 0.72):
+        layout = _legend_box(entries, style.legend_text_size * scale, style, view, scale)
+        x, y, covered = _legend_place(grid, layout[0], margin, (width, height))
+        if covered == 0:
+            break
+    else:
+        # Nowhere free, even smaller: full size, at the least covered place.
+        scale = 1.0
+        layout = _legend_box(entries, style.legend_text_size, style, view, scale)
+        x, y, _ = _legend_place(grid, layout[0], margin, (width, height))
+    (box_w, box_h), entries, size, row, pad = layout
     x, y = float(np.floor(x)) + 0.5, float(np.floor(y)) + 0.5
     ink = _ink(scene, (0.1, 0.1, 0.1, 1.0), (0.9, 0.9, 0.9, 1.0))
     frame = np.array([[x, y], [x + box_w, y], [x + box_w, y + box_h], [x, y + box_h]])
@@ -1213,16 +1299,39 @@ def legend_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlaySt
     layer.primitives.append(Rect((x, y), (box_w, box_h), panel))
     layer.primitives.append(Polylines([frame], [True], Style(
         _ink(scene, (0.75, 0.75, 0.75, 1.0), (0.4, 0.4, 0.4, 1.0)), 1.0)))
+    swatch_length = style.legend_swatch * scale
     for number, (label, spec) in enumerate(entries):
         middle = y + box_h - pad - 0.5 * size - number * row
         if spec is not None:
             start = np.array([[x + pad, middle]])
-            end = start + [style.legend_swatch, 0.0]
+            end = start + [swatch_length, 0.0]
             swatch = Style(_color(spec.color), float(np.clip(spec.width, 2.0, 8.0)))
             layer.primitives.append(Segments(start, end, swatch))
-        layer.primitives.append(_label(label, x + pad + style.legend_swatch + 8, middle, size,
-                                       ink, view, "left"))
+        layer.primitives.append(_label(label, x + pad + swatch_length + 8 * scale, middle,
+                                       size, ink, view, "left"))
     return layer
+
+
+def _legend_box(entries: list[tuple[str, Any]], size: float, style: OverlayStyle, view: View,
+                scale: float) -> tuple:
+    """The legend's ((width, height), entries, text size, row, padding) at ``scale``."""
+    import viewer.fonts as fonts
+
+    width, height = view.viewport
+    row, pad = style.legend_row * scale, style.legend_padding * scale
+    swatch = style.legend_swatch * scale
+    margin = style.legend_margin
+    # What fits: as many rows as the picture is tall (the last one says how many more),
+    # labels as long as it is wide (cut with an ellipsis).
+    rows = max(1, int((height - 2 * margin - 2 * pad - size) // row) + 1)
+    if len(entries) > rows:
+        entries = [*entries[: rows - 1], (f"and {len(entries) - rows + 1} more", None)]
+    room = max(width - 2 * margin - 2 * pad - swatch - 8 * scale, 4 * size)
+    entries = [(_fit_text(label, size, room), spec) for label, spec in entries]
+    text_width = max(fonts.text_width(label, size) for label, _ in entries)
+    box_w = 2 * pad + swatch + 8 * scale + text_width
+    box_h = 2 * pad + row * (len(entries) - 1) + size
+    return (box_w, box_h), entries, size, row, pad
 
 
 def window_depth(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:

@@ -361,3 +361,60 @@ def test_a_long_legend_fits_the_picture():
     assert all(t.endswith("…") for t in texts[:-1])
     swatches = [p for p in legend.primitives if isinstance(p, Segments)]
     assert len(swatches) == len(texts) - 1
+
+
+# ------------------------------------------------------------------ legend placement
+
+
+def _legend_box(scene: Scene) -> tuple[int, int, int, int]:
+    """The legend panel's (left, top, right, bottom) in image rows and columns (y down)."""
+    frame = next(p for p in layer(scene, "legend").primitives if isinstance(p, Rect))
+    (x, y), (w, h) = frame.corner, frame.size
+    height = scene.size[1]
+    return (int(np.floor(x)), int(np.floor(height - y - h)), int(np.ceil(x + w)),
+            int(np.ceil(height - y)))
+
+
+def _data_under_legend(renderer, scene: Scene) -> int:
+    """Pixels of the picture without its legend, inside where the legend goes, that are
+    not the background: the data the legend would hide."""
+    left, top, right, bottom = _legend_box(scene)
+    bare = image_of(renderer, replace(scene, overlays=replace(scene.overlays, legend=False)))
+    background = np.array(parse_color(scene.background)[:3]) * 255
+    under = bare[max(top, 0): bottom + 1, max(left, 0): right + 1]
+    return int((np.abs(under - background).max(axis=2) > 24).sum())
+
+
+def test_the_demo_legend_covers_no_data(renderer):
+    # Issue 17: the README's demo legend hid the Kochanek-Bartels curve's first key (the
+    # bottom-left corner had the fewest curve samples, not no data).
+    scene = Scene.demo()
+    assert _data_under_legend(renderer, scene) == 0
+    left, top, right, bottom = _legend_box(scene)
+    first_key = scene.curves[3].points[0]
+    x, y = first_key[0], scene.size[1] - first_key[1]       # bounds = the picture
+    assert not (left - 6 <= x <= right + 6 and top - 6 <= y <= bottom + 6)
+
+
+def test_with_every_corner_taken_the_legend_finds_a_free_place(renderer):
+    # A frame through all four corners, two named curves: no corner is free, the middle is.
+    square = np.array([[8.0, 8.0], [232.0, 8.0], [232.0, 172.0], [8.0, 172.0], [8.0, 8.0]])
+    curves = [CurveSpec("bezier", np.array([square[i], *(square[i] + (square[i + 1] - square[i])
+                                                         * f for f in (1 / 3, 2 / 3)),
+                                            square[i + 1]]), color="#d62728", width=3.0,
+                        name=f"side {i}") for i in range(4)]
+    scene = Scene(size=SIZE, background="#ffffff",
+                  camera=Camera(mode="2d", bounds=(0.0, 0.0, 240.0, 180.0)),
+                  overlays=Overlays(**NOTHING), curves=curves)
+    assert _data_under_legend(renderer, scene) == 0
+    # Filled everywhere but a gap too small for the full-size legend: it shrinks into it.
+    x = np.linspace(8, 232, 12)
+    rows = [CurveSpec("natural", np.c_[x, np.full(12, y)], color="#2ca02c", width=2.0,
+                      name=f"row at {y:g}") for y in (10.0, 20.0, 30.0, 150.0, 160.0, 170.0)]
+    crowded = replace(scene, curves=rows)
+    style = OverlayStyle()
+    full = 5 * style.legend_row + 2 * style.legend_padding + style.legend_text_size
+    assert full > 150 - 30 - 6          # the six-row legend does not fit the gap
+    assert _data_under_legend(renderer, crowded) == 0
+    texts = [p for p in layer(crowded, "legend").primitives if isinstance(p, Text)]
+    assert texts[0].size < OverlayStyle.legend_text_size
