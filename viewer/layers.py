@@ -74,6 +74,7 @@ __all__ = [
     "depth_fade_factor",
     "window_depth",
     "halo_width",
+    "visible_depth_range",
     "key_markers",
     "joint_order",
     "keys_sparse",
@@ -143,6 +144,7 @@ class OverlayStyle:
     halo_gap = 2.0                 # px of background each side of a 3D stroke, at least,
     halo_fraction = 0.25           # or this fraction of its width (halo_width)
     halo_depth_constant = 1e-5     # NDC a halo sits behind its stroke, plus
+    halo_depth_share = 0.02        # this share of the visible curves' NDC depth range, plus
     halo_depth_slope = 1.5         # its depth slope per pixel times this many halo widths
     depth_fade = 0.6               # opacity lost from the nearest to the farthest key
     comb_color = (0.6, 0.2, 0.7, 0.8)
@@ -1012,7 +1014,9 @@ def halo_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
     gaps); the SVG, which has no depth, paints them in the background colour, under the
     curves. Each halo sits behind its own curve
     by its depth slope times ``halo_depth_slope`` halo widths (:attr:`Layer.depth_offset`):
-    the curve's own neighbouring pieces, however steeply they recede, stay in front of it.
+    the curve's own neighbouring pieces, however steeply they recede, stay in front of it;
+    and by ``halo_depth_share`` of the depth range in view, so that where the stroke bends
+    in depth it stays whole (the halos cut strokes farther behind than that).
     """
     if not view.three_d or not shown(scene.overlays.halo, True) or scene.overlays.tubes:
         return None
@@ -1025,7 +1029,14 @@ def halo_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
         widest = max(widest, halo)
         layer.primitives.append(CurvePrimitive(index, curve, Style(background, halo), spec.kind,
                                                halo_of=own))
-    layer.depth_offset = (style.halo_depth_slope * widest, style.halo_depth_constant)
+    # NB: a constant in NDC alone is no distance at all for a scene deep in a perspective
+    # (NDC depth crowds toward 1): 1e-5 left 1 px cracks across the nearest stroke of the
+    # gallery's trefoil, whose whole depth spans 1.2e-3 NDC. A share of what is seen
+    # scales with the scene and still cuts where strokes cross a few percent apart.
+    seen = visible_depth_range(curves, view)
+    span = 2.0 * (seen[1] - seen[0]) if seen is not None else 0.0
+    layer.depth_offset = (style.halo_depth_slope * widest,
+                          style.halo_depth_constant + style.halo_depth_share * span)
     return layer
 
 
@@ -1368,17 +1379,57 @@ def depth_fade_factor(depth: np.ndarray, fade: tuple[float, float, float]) -> np
     return 1.0 - strength * where
 
 
+def visible_depth_range(curves: Sequence[Any], view: View) -> tuple[float, float] | None:
+    """(nearest, farthest) window depth of the curves where they are in the picture, or
+    None when no part of them is (or in 2D).
+
+    Samples each curve (16 a segment, fewer for long curves) and keeps those inside the
+    view's frustum: a curve around the eye, most of it beside or behind the camera, spans
+    only the depths of the part seen.
+
+    Examples
+    --------
+    >>> from viewer.camera import look_at, perspective
+    >>> mvp = perspective(60.0, 1.0, 0.1, 100.0) @ look_at((0, 0, 0), (0, 0, -1), (0, 1, 0))
+    >>> view = View(mvp, (100, 100), True)
+    >>> ring = splines.CatmullRomSpline([[3, 0, 0], [0, 0, -3], [-3, 0, 0], [0, 0, 3]],
+    ...                                 closed=True)
+    >>> near, far = visible_depth_range([ring], view)
+    >>> bool(far - near < 0.01)     # only the arc ahead of the eye counts
+    True
+    """
+    if not view.three_d or not curves:
+        return None
+    budget = max(1, 40000 // max(sum(int(c.segments) for c in curves), 1))
+    parts = []
+    for curve in curves:
+        points = curve.sample(max(1, min(16, budget)))
+        homogeneous = np.ones((len(points), 4))
+        homogeneous[:, :3] = _pad3(np.asarray(points, dtype=np.float64))
+        parts.append(homogeneous)
+    clip = np.concatenate(parts) @ np.asarray(view.mvp, dtype=np.float64).T
+    w = clip[:, 3]
+    with np.errstate(invalid="ignore", over="ignore"):
+        seen = (w > 0) & (np.abs(clip[:, :2]) <= 1.02 * w[:, None]).all(axis=1) \
+            & (np.abs(clip[:, 2]) <= w)
+        depth = 0.5 * (clip[seen, 2] / w[seen] + 1.0)
+    depth = depth[np.isfinite(depth)]
+    if not len(depth):
+        return None
+    return float(depth.min()), float(depth.max())
+
+
 def _depth_fade(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                 ) -> tuple[float, float, float] | None:
-    """(strength, depth_near, depth_far) over the keys in front of the eye, or None (2D,
-    turned off, or all keys at one depth)."""
+    """(strength, depth_near, depth_far) over what of the curves is in the picture
+    (:func:`visible_depth_range`): the nearest visible stroke at full colour. None in 2D,
+    turned off, or with everything seen at one depth."""
     if not view.three_d or not curves or not shown(scene.overlays.depth_fade, True):
         return None
-    depth = window_depth(_all_keys(curves), view.mvp)
-    depth = depth[np.isfinite(depth)]
-    if len(depth) < 2:
+    seen = visible_depth_range(curves, view)
+    if seen is None:
         return None
-    near, far = float(depth.min()), float(depth.max())
+    near, far = seen
     if not far - near > 1e-6:
         return None
     return (float(style.depth_fade), near, far)

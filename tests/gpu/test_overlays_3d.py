@@ -347,3 +347,96 @@ def camera_distance_radius() -> float:
     pixel = 2 * distance * np.tan(np.radians(camera.fov) / 2) / SIZE[1]
     np.testing.assert_allclose(curve.tube, 0.5 * 12.0 * pixel)
     return curve.tube
+
+
+# ------------------------------------------------------------------ issue 17: cracks, fade
+
+
+def _gallery_trefoil(**overlays) -> Scene:
+    """docs/gallery/trefoil_knot.json's knot: 24 Catmull-Rom keys, 640 x 480, perspective."""
+    return Scene(size=(640, 480), background="#ffffff",
+                 camera=Camera(mode="3d", eye=(4.6, -7.8, 6.2), target=(0.0, 0.0, -0.4),
+                               up=(0.0, 0.0, 1.0), fov=40.0),
+                 overlays=Overlays(**{**NOTHING, "grid": False, "axes": False,
+                                      "depth_fade": False, **overlays}),
+                 curves=[CurveSpec("catmull-rom", trefoil(24), closed=True, color="#1f77b4",
+                                   width=4.0)])
+
+
+def _uncrossed_core(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, cols) of the pixels within 1 px of the curve's axis that no nearer part of
+    the curve passes within a halo's reach of: the stroke must be whole there."""
+    from scipy.spatial import cKDTree
+
+    spec = scene.curves[0]
+    curve = spec.to_curve()
+    t = np.linspace(0, curve.segments, 8000, endpoint=False)
+    points = curve(t)
+    mvp = view_projection(scene.camera, scene.size)
+    pixels, _ = project_to_pixels(points, mvp, scene.size)
+    depth = window_depth(points, mvp)
+    tree = cKDTree(pixels)
+    # A sample is crossed where a nearer piece of the curve, not its own neighbourhood,
+    # passes within the halo's reach (plus a pixel).
+    reach = halo_width(spec.width, OverlayStyle()) / 2 + 2.0
+    pairs = tree.query_pairs(reach, output_type="ndarray")
+    lap = np.abs(t[pairs[:, 0]] - t[pairs[:, 1]])
+    pairs = pairs[np.minimum(lap, curve.segments - lap) > 0.5]
+    crossed = np.zeros(len(t), dtype=bool)
+    farther = np.where(depth[pairs[:, 0]] > depth[pairs[:, 1]], pairs[:, 0], pairs[:, 1])
+    crossed[farther] = True
+    width, height = scene.size
+    rows, cols = np.mgrid[0:height, 0:width]
+    centres = np.c_[cols.ravel() + 0.5, height - rows.ravel() - 0.5]
+    distance, nearest = tree.query(centres, distance_upper_bound=2.0)
+    chosen = np.flatnonzero((distance <= 1.0) & ~crossed[np.minimum(nearest, len(t) - 1)])
+    return rows.ravel()[chosen], cols.ravel()[chosen]
+
+
+def test_halos_leave_the_knots_strokes_whole_where_nothing_crosses(renderer):
+    # Issue 17: the halo, tessellated coarser than its stroke, came in front of it where
+    # the curve bends in depth: a 1 px crack across the nearest stroke at a segment join.
+    scene = _gallery_trefoil()
+    image = pixels_of(renderer.render_image(scene))
+    rows, cols = _uncrossed_core(scene)
+    assert len(rows) > 2000
+    blue = np.array(parse_color("#1f77b4")[:3]) * 255
+    off = np.abs(image[rows, cols] - blue).max(axis=1)
+    assert (off > 60).sum() == 0, list(zip(cols[off > 60], rows[off > 60], strict=True))
+    # The halos did cut the crossings (the check is not vacuous).
+    plain = pixels_of(renderer.render_image(_gallery_trefoil(halo=False)))
+    assert ((image.sum(axis=-1) - plain.sum(axis=-1)) > 200).sum() > 30
+
+
+def inside_scene(fade: bool | None = None) -> Scene:
+    """A closed loop around the eye, seen from inside: keys all around, some behind."""
+    angle = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    keys = np.c_[6 * np.cos(angle) + 2.0, 4 * np.sin(angle), 0.4 * np.sin(3 * angle)]
+    camera = Camera(mode="3d", eye=(0.0, 0.0, 0.6), target=(5.0, 0.0, 0.0),
+                    up=(0.0, 0.0, 1.0), fov=60.0)
+    return Scene(size=SIZE, background="#ffffff", camera=camera,
+                 overlays=Overlays(**NOTHING, grid=False, axes=False, halo=False,
+                                   depth_fade=fade),
+                 curves=[CurveSpec("catmull-rom", keys, closed=True, width=6.0,
+                                   color="#000000")])
+
+
+def test_depth_fade_spans_what_is_visible_from_inside_a_closed_curve(renderer):
+    # Issue 17: with the eye inside the loop the fade ran over every key in front of the
+    # eye, most of them outside the picture: the whole visible curve came out grey.
+    scene = inside_scene()
+    strength, near, far = layer(scene, "curves").depth_fade
+    curve = scene.curves[0].to_curve()
+    points = curve.sample(64)
+    mvp = view_projection(scene.camera, SIZE)
+    pixels, w = project_to_pixels(points, mvp, SIZE)
+    depth = window_depth(points, mvp)
+    seen = (w > 0) & (pixels > 4).all(axis=1) & (pixels < np.array(SIZE) - 4).all(axis=1)
+    assert seen.sum() > 20
+    nearest, farthest = np.argmin(np.where(seen, depth, np.inf)), \
+        np.argmax(np.where(seen, depth, -np.inf))
+    assert near == pytest.approx(depth[nearest], abs=2e-3)
+    assert far == pytest.approx(depth[farthest], abs=2e-3)
+    image = pixels_of(renderer.render_image(scene, samples=0))
+    assert at(image, pixels[nearest]).max() < 40                       # full colour
+    assert at(image, pixels[farthest]).min() > 255 * strength - 50     # faded
