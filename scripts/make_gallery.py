@@ -103,14 +103,14 @@ def prices_scene() -> Scene:
 
 def horse_scene() -> Scene:
     """The outline of scikit-image's horse, traced by marching squares: a dense contour
-    whose key markers thin out (level of detail) so the curve shows."""
+    with the automatic control points and graph, which leave it without markers so that
+    it reads as a curve."""
     from skimage import data, measure
 
     contour = max(measure.find_contours(data.horse().astype(float), 0.5), key=len)
     points = contour[:-1, ::-1] * [1.0, -1.0]       # (x, y up); the last repeats the first
     scene = Scene.from_points(points, kind="catmull-rom", size=(520, 440), closed=True,
                               name=f"skimage horse contour, {len(points)} keys")
-    scene.overlays.control_graph = False
     return scene
 
 
