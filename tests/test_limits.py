@@ -95,7 +95,10 @@ def test_export_size_is_estimated_before_writing(capsys: pytest.CaptureFixture[s
     path = tmp_path / "keys.npy"
     np.save(path, keys)
     out = tmp_path / "big.svg"
-    err = _refusal(capsys, ["export", str(path), "--kind", "b-spline", "-o", str(out)])
+    # NB: the markers and graph asked for: automatic ones leave these dense keys without
+    # (48 bytes a key, within the limit).
+    err = _refusal(capsys, ["export", str(path), "--kind", "b-spline", "--overlay",
+                            "points,graph", "-o", str(out)])
     assert "SVG export of 2000001 keys (estimated): 300000150 bytes is more than the limit" in err
     assert err.endswith("raise the limit with SPLINEVIEW_MAX_SVG_BYTES=N")
     assert not out.exists()

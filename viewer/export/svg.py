@@ -47,8 +47,10 @@ from viewer.layers import (
     Rect,
     Segments,
     Text,
+    View,
     build_layers,
     depth_fade_factor,
+    keys_sparse,
     window_depth,
 )
 from viewer.scene import parse_color
@@ -335,20 +337,32 @@ def scene_to_svg(scene: Any, size: Sequence[int] | None = None) -> str:
     """
     from viewer.scene.model import check_limit
 
-    # NB: refused before any work: the text's size estimated from the keys (bytes per key
-    # of the path, the control points, the control graph, tangents or combs).
-    shown = scene.overlays
-    estimate = SVG_BYTES_PER_KEY
-    per_key = estimate["path"] + estimate["control points"] * bool(shown.control_points) \
-        + estimate["control graph"] * bool(shown.control_graph) + estimate["tangents"] * bool(
-            shown.tangents or shown.curvature_comb)
-    keys = sum(len(spec.points) for spec in scene.curves)
-    check_limit("svg_bytes", per_key * keys, f"SVG export of {keys} keys (estimated)")
     width, height = (int(v) for v in (scene.size if size is None else size))
     if width <= 0 or height <= 0:
         raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
     viewport = (width, height)
     mvp = view_projection(scene.camera, viewport)
+    # NB: refused before any work: the text's size estimated from the keys (bytes per key
+    # of the path, the control points, the control graph, tangents or combs). Automatic
+    # control points and graphs count for the curves whose keys are sparse on screen, as
+    # the layers draw them (their raw keys projected: no curve is built for this).
+    shown = scene.overlays
+    estimate = SVG_BYTES_PER_KEY
+    lengths = np.array([len(spec.points) for spec in scene.curves], dtype=np.int64)
+    automatic = None
+    if scene.curves and (shown.control_points is None or shown.control_graph is None):
+        automatic = keys_sparse(scene.curves, View(mvp, viewport, scene.camera.mode == "3d"),
+                                OverlayStyle())
+
+    def drawn(value: bool | None) -> np.ndarray:
+        return automatic if value is None else np.full(len(lengths), bool(value))
+
+    per_key = estimate["path"] + estimate["control points"] * drawn(shown.control_points) \
+        + estimate["control graph"] * drawn(shown.control_graph) \
+        + estimate["tangents"] * bool(shown.tangents or shown.curvature_comb)
+    keys = int(lengths.sum())
+    check_limit("svg_bytes", int((per_key * lengths).sum()),
+                f"SVG export of {keys} keys (estimated)")
     background = parse_color(scene.background)
     body: list[str] = [
         f'<rect width="{width}" height="{height}" {_paint(background[:3] + (1.0,), "fill")}/>'
