@@ -1162,26 +1162,44 @@ def _fit_text(text: str, size: float, room: float) -> str:
 _LEGEND_CELL = 4.0   # px: the grid the legend's placement measures what it would cover in
 
 
-def _trace(paths: Sequence[np.ndarray], step: float, limit: float) -> np.ndarray:
-    """Points at most ``step`` apart along polylines of window pixels (each (n, 2)),
-    pieces longer than ``limit`` px traced with fewer (they cross the picture at most)."""
+def _trace(paths: Sequence[np.ndarray], step: float, limit: float, budget: int
+           ) -> tuple[np.ndarray, float]:
+    """Points at most ``step`` apart along polylines of window pixels (each (n, 2)), and
+    the step used: longer when more than ``budget`` points would be needed; pieces longer
+    than ``limit`` px get no more points than ``limit`` needs (they cross the picture)."""
     paths = [p for p in paths if len(p)]
     if not paths:
-        return np.zeros((0, 2))
+        return np.zeros((0, 2)), step
     points = np.concatenate(paths)
     owner = np.repeat(np.arange(len(paths)), [len(p) for p in paths])
     a, b = points[:-1], points[1:]
     with np.errstate(invalid="ignore", over="ignore"):
         length = np.linalg.norm(b - a, axis=1)
     good = (owner[1:] == owner[:-1]) & np.isfinite(length)
-    a, b, length = a[good], b[good], length[good]
-    count = np.clip(np.ceil(length / step), 1, max(1.0, np.ceil(limit / step))).astype(np.int64)
+    a, b, length = a[good], b[good], np.minimum(length[good], limit)
+    step = max(step, float(length.sum()) / budget)
+    count = np.maximum(np.ceil(length / step), 1).astype(np.int64)
     first = np.cumsum(count) - count
     piece = np.repeat(np.arange(len(count)), count)
     fraction = (np.arange(int(count.sum())) - first[piece]) / count[piece]
     traced = a[piece] + (b - a)[piece] * fraction[:, None]
-    ends = np.concatenate([points[np.flatnonzero(owner[1:] != owner[:-1])], points[-1:]])
-    return np.concatenate([traced, ends[np.isfinite(ends).all(axis=1)]])
+    ends = points[np.isfinite(points).all(axis=1)]
+    return np.concatenate([traced, ends[-1:]]), step
+
+
+def _widen(grid: np.ndarray, reach: int) -> np.ndarray:
+    """``grid`` with every True cell grown to a square ``2 reach + 1`` cells wide."""
+    for axis in (0, 1):
+        widened = grid.copy()
+        for shift in range(1, reach + 1):
+            if axis == 0:
+                widened[shift:] |= grid[:-shift]
+                widened[:-shift] |= grid[shift:]
+            else:
+                widened[:, shift:] |= grid[:, :-shift]
+                widened[:, :-shift] |= grid[:, shift:]
+        grid = widened
+    return grid
 
 
 def _occupancy(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
@@ -1199,28 +1217,32 @@ def _occupancy(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
     radius = 2.0 + max([0.5 * float(spec.width) for spec in scene.curves] or [0.0])
     if markers.any():
         radius = max(radius, 0.5 * style.point_diameter + 1.0)
-    paths = []
+    # NB: at most about 40,000 samples and 200,000 traced points whatever the scene (a
+    # window rebuilds this each frame of a drag): more curves, coarser samples.
+    segments = sum(int(curve.segments) for curve in curves)
+    per_segment = int(np.clip(40000 // max(segments, 1), 1, 16))
+    lines = []
     for index, curve in enumerate(curves):
-        per_segment = max(1, min(16, 4000 // max(int(curve.segments), 1)))
-        points = curve.sample(per_segment) if curve.segments <= 4000 else curve.points
-        lines = [points, curve.points] if graphs[index] else [points]
-        for line in lines:
-            pixels, clip_w = project_to_pixels(line, view.mvp, view.viewport)
-            pixels[~(clip_w > 0)] = np.nan
-            paths.append(pixels)
-    traced = _trace(paths, cell / 2, 2.0 * (width + height))
-    inside = (traced[:, 0] >= -radius) & (traced[:, 0] < width + radius) \
-        & (traced[:, 1] >= -radius) & (traced[:, 1] < height + radius)
-    traced = traced[inside]
-    reach = int(np.ceil(radius / cell))
-    cols = np.floor(traced[:, 0] / cell).astype(np.int64)
-    rows = np.floor(traced[:, 1] / cell).astype(np.int64)
-    # Each traced point marks the cells within its stroke's radius (a square of them).
-    for dy in range(-reach, reach + 1):
-        for dx in range(-reach, reach + 1):
-            r, c = rows + dy, cols + dx
-            ok = (r >= 0) & (r < grid.shape[0]) & (c >= 0) & (c < grid.shape[1])
-            grid[r[ok], c[ok]] = True
+        lines.append(curve.sample(per_segment) if curve.segments <= 4000 else curve.points)
+        if graphs[index]:
+            lines.append(curve.points)
+    if lines:
+        # All curves projected at once, traced about a cell apart, marked in the grid, and
+        # the grid (not each point) widened by the strokes' radius.
+        lengths = [len(line) for line in lines]
+        pixels, clip_w = project_to_pixels(np.concatenate(_same_dim(lines)), view.mvp,
+                                           view.viewport)
+        pixels[~(clip_w > 0)] = np.nan
+        traced, step = _trace(np.split(pixels, np.cumsum(lengths)[:-1]), cell,
+                              2.0 * (width + height), 200_000)
+        inside = (traced[:, 0] >= -radius) & (traced[:, 0] < width + radius) \
+            & (traced[:, 1] >= -radius) & (traced[:, 1] < height + radius)
+        traced = traced[inside]
+        cols = np.clip(np.floor(traced[:, 0] / cell).astype(np.int64), 0, grid.shape[1] - 1)
+        rows = np.clip(np.floor(traced[:, 1] / cell).astype(np.int64), 0, grid.shape[0] - 1)
+        grid[rows, cols] = True
+        # A trace ``step`` apart passes within half a step of every cell it crosses.
+        grid = _widen(grid, int(np.ceil((radius + 0.5 * step) / cell)))
     if shown(scene.overlays.axes, view.three_d):
         if view.three_d:   # the gizmo's square
             side = int(np.ceil((style.gizmo_centre[0] + style.gizmo_length + 16) / cell))
