@@ -363,6 +363,9 @@ def _keys_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3) or not len(pts):
         raise ValueError(f"points: expected shape (n, 2) or (n, 3) with n > 0, got {pts.shape}")
+    low, high = pts.min(axis=0), pts.max(axis=0)
+    if np.isfinite(low).all() and np.isfinite(high).all():
+        return low, high
     pts = pts[np.isfinite(pts).all(axis=1)]
     if not len(pts):
         raise ValueError("points: no finite point to frame")

@@ -1176,12 +1176,12 @@ def _framing_camera(points: np.ndarray, size: tuple[int, int]) -> Camera:
     from viewer.camera import frame_bounds, frame_eye
 
     points = np.asarray(points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] not in (2, 3) or not np.isfinite(points).all(
-            axis=1).any():
+    try:
+        if points.shape[1] == 2:
+            return Camera(mode="2d", bounds=frame_bounds(points, size))
+        eye, target = frame_eye(points, size)
+    except (ValueError, IndexError):   # no finite key, or not (n, 2) / (n, 3)
         return Camera()
-    if points.shape[1] == 2:
-        return Camera(mode="2d", bounds=frame_bounds(points, size))
-    eye, target = frame_eye(points, size)
     return Camera(mode="3d", eye=eye, target=target, up=(0.0, 1.0, 0.0), fov=45.0)
 
 
