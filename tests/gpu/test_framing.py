@@ -79,3 +79,16 @@ def test_the_window_frames_with_the_loaders_rule():
     # The margin: the keys' box plus FRAME_MARGIN of its size on the tighter side.
     x0, y0, x1, y1 = loaded
     assert x1 - x0 == pytest.approx((120 - 10) * (1 + 2 * FRAME_MARGIN))
+
+
+def test_a_surface_without_a_camera_is_framed():
+    u, v = np.meshgrid(np.linspace(0, 30, 4), np.linspace(100, 130, 4), indexing="ij")
+    net = np.dstack([u, v, 0.1 * u * v]).tolist()
+    scene = Scene.loads(json.dumps({"version": 1, "curves": [],
+                                    "surfaces": [{"kind": "bezier", "net": net}]}))
+    assert scene.camera.mode == "3d"
+    corners = np.array(net).reshape(-1, 3)
+    pixels, w = project_to_pixels(corners, view_projection(scene.camera, scene.size),
+                                  scene.size)
+    assert (w > 0).all() and (pixels > 0).all() and (pixels < scene.size).all()
+    assert np.ptp(pixels, axis=0).max() > 0.3 * min(scene.size)   # large: not a dot

@@ -1185,9 +1185,18 @@ def _framing_camera(points: np.ndarray, size: tuple[int, int]) -> Camera:
     return Camera(mode="3d", eye=eye, target=target, up=(0.0, 1.0, 0.0), fov=45.0)
 
 
-def _keys_of(curves: list[CurveSpec]) -> np.ndarray:
-    """Every key of ``curves``, (n, 3) when any curve is 3D, else (n, 2)."""
-    arrays = [np.asarray(spec.points, dtype=np.float64) for spec in curves]
+def _keys_of(scene: Scene) -> np.ndarray:
+    """Every key of the scene's curves and every control point of its surfaces, (n, 3)
+    when any is 3D, else (n, 2)."""
+    arrays = [np.asarray(spec.points, dtype=np.float64) for spec in scene.curves]
+    for spec in getattr(scene, "surfaces", None) or ():
+        net = spec.net if spec.net is not None else spec.patches
+        if net is None:
+            try:   # built from the scene's curves: its Bezier form
+                net = spec.bezier_patches(scene)[0]
+            except (ValueError, TypeError):
+                continue
+        arrays.append(np.asarray(net, dtype=np.float64).reshape(-1, 3))
     dim = max(a.shape[1] for a in arrays)
     return np.concatenate([np.pad(a, ((0, 0), (0, dim - a.shape[1]))) for a in arrays])
 
@@ -1217,14 +1226,15 @@ def _build(document: Any) -> Scene:
     if total > most:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
                                    f"{most} for one scene", "scene_points")
-    if "camera" not in given and scene.curves:
-        # NB: the default camera shows (0, 0)-(800, 600): keys elsewhere, or a few units
-        # across, were a dot in a corner. A file without a camera shows its keys framed.
-        scene.camera = _framing_camera(_keys_of(scene.curves), scene.size)
     if "animation" in given:
         scene.animation = Animation(**_schema.given(given["animation"]))
     if "surfaces" in given:
         scene.surfaces = _surfaces(given["surfaces"], scene)
+    if "camera" not in given and (scene.curves or getattr(scene, "surfaces", None)):
+        # NB: the default camera shows (0, 0)-(800, 600): keys elsewhere, or a few units
+        # across, were a dot in a corner. A file without a camera shows its keys framed
+        # (and its surfaces' control points).
+        scene.camera = _framing_camera(_keys_of(scene), scene.size)
     if scene.curves and scene.animation.curve >= len(scene.curves):
         raise _Problem(
             "animation.curve",
