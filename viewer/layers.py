@@ -74,7 +74,13 @@ __all__ = [
     "depth_fade_factor",
     "window_depth",
     "halo_width",
+    "visible_depth_range",
     "key_markers",
+    "joint_order",
+    "keys_sparse",
+    "overlay_shown",
+    "curvature_comb_layer",
+    "continuity_markers_layer",
 ]
 
 RGBA = tuple[float, float, float, float]
@@ -115,6 +121,10 @@ class OverlayStyle:
     point_marker_cell = 4.5        # px: keys closer than about this share one marker;
     point_dense_ratio = 3.0        # a curve with this many keys per such marker or more
     point_dense_cell = 20.0        # keeps one marker per this many px instead
+    # Automatic control points and graph (overlays left null): shown for a curve whose
+    # keys are at least this many px apart on screen (the median gap), i.e. two marker
+    # diameters: at least half of the curve between its markers stays in view.
+    auto_key_spacing = 18.0
     grid_contrast = 0.2            # the grid: this far from the background toward black/white
     grid_width = 1.0
     grid_lines = 12                # about this many lines across the grid's longer side
@@ -134,8 +144,21 @@ class OverlayStyle:
     halo_gap = 2.0                 # px of background each side of a 3D stroke, at least,
     halo_fraction = 0.25           # or this fraction of its width (halo_width)
     halo_depth_constant = 1e-5     # NDC a halo sits behind its stroke, plus
+    halo_depth_share = 0.02        # this share of the visible curves' NDC depth range, plus
     halo_depth_slope = 1.5         # its depth slope per pixel times this many halo widths
     depth_fade = 0.6               # opacity lost from the nearest to the farthest key
+    comb_color = (0.6, 0.2, 0.7, 0.8)
+    comb_width = 1.0
+    comb_tooth = 40.0              # px, the longest tooth of a curvature comb
+    comb_samples = 12              # teeth per segment (at most comb_teeth_max a curve)
+    comb_teeth_max = 3000
+    continuity_colors = {          # continuity markers, by the order of the joint
+        "C2": (0.10, 0.62, 0.25, 1.0),
+        "C1": (0.12, 0.40, 0.85, 1.0),
+        "G1": (0.95, 0.55, 0.05, 1.0),
+        "C0": (0.85, 0.10, 0.10, 1.0),
+    }
+    continuity_diameter = 11.0     # px
 
 
 @dataclass
@@ -510,13 +533,96 @@ def convex_hull_layer(scene: Any, curves: Sequence[Any], view: View, style: Over
     return layer
 
 
+def keys_sparse(curves: Sequence[Any], view: View, style: OverlayStyle) -> np.ndarray:
+    """Per curve, whether its keys are sparse on screen: the median gap between
+    consecutive keys (window pixels) is at least ``style.auto_key_spacing``.
+
+    What automatic control points and control graphs (``null`` in the scene) follow: a
+    traced contour or a price series of a key per pixel reads as a curve, not as a band
+    of markers. Keys behind a perspective eye are left out; a curve with none in front
+    is not sparse.
+
+    Returns
+    -------
+    (len(curves),) bool
+
+    Examples
+    --------
+    >>> from viewer.camera import orthographic
+    >>> view = View(orthographic(0, 100, 0, 100), (100, 100), False)
+    >>> few = splines.CatmullRomSpline([[10, 10], [50, 80], [90, 10]])
+    >>> many = splines.CatmullRomSpline(np.c_[np.linspace(0, 100, 200), np.zeros(200)])
+    >>> keys_sparse([few, many], view, OverlayStyle()).tolist()
+    [True, False]
+    """
+    if not curves:
+        return np.zeros(0, dtype=bool)
+    keys = _same_dim([np.asarray(curve.points, dtype=np.float64) for curve in curves])
+    lengths = np.array([len(k) for k in keys])
+    pixels, clip_w = project_to_pixels(np.concatenate(keys), view.mvp, view.viewport)
+    pixels[~(clip_w > 0)] = np.nan
+    owner = np.repeat(np.arange(len(curves)), lengths)
+    with np.errstate(invalid="ignore"):
+        gaps = np.linalg.norm(np.diff(pixels, axis=0), axis=1)
+    same = owner[1:] == owner[:-1]
+    counted = same & np.isfinite(gaps)
+    wide = counted & (gaps >= style.auto_key_spacing)
+    # The median gap is wide when at least half of the curve's gaps are.
+    total = np.bincount(owner[1:][counted], minlength=len(curves))
+    many = np.bincount(owner[1:][wide], minlength=len(curves))
+    return (total > 0) & (2 * many >= total)
+
+
+def _shown_curves(value: bool | None, curves: Sequence[Any], view: View,
+                  style: OverlayStyle) -> np.ndarray:
+    """Per curve, whether an overlay set to ``value`` (None: automatic) is drawn for it."""
+    if value is None:
+        return keys_sparse(curves, view, style)
+    return np.full(len(curves), bool(value))
+
+
+def overlay_shown(scene: Any, name: str, viewport: Sequence[int],
+                  style: OverlayStyle | None = None,
+                  curves: Sequence[Any] | None = None) -> bool:
+    """Whether overlay ``name`` is drawn for at least one curve of ``scene`` in a picture
+    of ``viewport`` pixels, its automatic value (None) resolved as the layers resolve it:
+    what a toggle in the window turns off. ``curves``: ``spec.to_curve()`` of each curve,
+    when the caller has them.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> overlay_shown(Scene.demo(), "control_points", (1200, 800))
+    True
+    """
+    value = getattr(scene.overlays, name)
+    if value is not None or not scene.curves:
+        return bool(value)
+    width, height = (int(v) for v in viewport)
+    view = View(view_projection(scene.camera, (width, height)), (width, height),
+                scene.camera.mode == "3d")
+    style = style or OverlayStyle()
+    if name in ("control_points", "control_graph"):
+        if curves is None:
+            with np.errstate(over="ignore", invalid="ignore"):
+                curves = [spec.to_curve() for spec in scene.curves]
+        return bool(keys_sparse(curves, view, style).any())
+    if name == "legend":
+        return bool(_legend_entries(scene))
+    return view.three_d
+
+
 def control_graph_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                         ) -> Layer | None:
-    """The polyline through each curve's keys (one stroke for all curves)."""
-    if not scene.overlays.control_graph or not curves:
+    """The polyline through each curve's keys (one stroke for all curves); automatic
+    (``null``), only through the keys of curves whose keys are sparse (:func:`keys_sparse`)."""
+    if scene.overlays.control_graph is False or not curves:
         return None
-    paths = _same_dim([curve.points for curve in curves])
-    graph = Polylines(paths, [bool(curve.closed) for curve in curves],
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_graph, curves, view, style))
+    if not chosen.size:
+        return None
+    paths = _same_dim([curves[i].points for i in chosen])
+    graph = Polylines(paths, [bool(curves[i].closed) for i in chosen],
                       Style(style.control_graph_color, style.control_graph_width))
     return Layer("control-graphs", [graph], depth_test=view.three_d)
 
@@ -633,6 +739,9 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
                          ) -> Layer | None:
     """Every key as a rimmed disc, on top of everything (even in 3D: keys stay pickable).
 
+    Automatic (``null``): only the keys of curves whose keys are sparse on screen
+    (:func:`keys_sparse`); ``true``: every curve's, thinned as follows.
+
     Keys closer together on screen than half a marker share one marker (:func:`thin_out`).
     A dense curve — one whose keys share those cells three to one or more (keys under
     about 1.5 px apart: a traced contour, a coastline) — keeps one marker per
@@ -640,13 +749,112 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
     apart with the curve visible between them, not a chain of rings hiding it. The same
     rule holds in every backend, because they all draw these layers.
     """
-    if not scene.overlays.control_points or not curves:
+    if scene.overlays.control_points is False or not curves:
         return None
-    keys = _same_dim([curve.points for curve in curves])
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_points, curves, view, style))
+    if not chosen.size:
+        return None
+    keys = _same_dim([curves[i].points for i in chosen])
     centers = np.concatenate(keys)[key_markers(keys, view, style)]
     discs = Discs(centers, style.point_rim_color, style.point_diameter,
                   style.point_fill_color, style.point_fill_diameter)
     return Layer("control-points", [discs])
+
+
+def joint_order(joint: Any) -> str:
+    """The continuity marker class of a joint (a :func:`splines.analysis.continuity`
+    record): "C2", "C1", "G1" or "C0".
+
+    Examples
+    --------
+    >>> joints = splines.CatmullRomSpline([[0, 0], [1, 1], [2, 0], [3, 1]]).continuity()
+    >>> [joint_order(j) for j in joints]
+    ['C1', 'C1']
+    """
+    if joint.parametric >= 2:
+        return "C2"
+    if joint.parametric == 1:
+        return "C1"
+    if joint.geometric >= 1:
+        return "G1"
+    return "C0"
+
+
+def curvature_comb_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                         ) -> Layer | None:
+    """Each curve's curvature comb, in window pixels: teeth along ``-κN`` (the outside of
+    each bend), ``comb_samples`` a segment, the longest ``comb_tooth`` px long, and the
+    line through their tips.
+
+    ``κN`` comes from :func:`splines.surgery.curvature_vectors`; a tooth's direction is
+    the projection of ``-κN`` at its sample, its length proportional to ``|κ|`` over the
+    curve (in 2D exactly; in 3D as projected).
+    """
+    if not scene.overlays.curvature_comb or not curves:
+        return None
+    from splines import surgery
+
+    layer = Layer("curvature-combs", space="pixels")
+    stroke = Style(style.comb_color, style.comb_width)
+    for curve in curves:
+        count = min(int(curve.segments) * style.comb_samples, style.comb_teeth_max) + 1
+        t = np.linspace(0, curve.segments, count)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            position = _pad3(curve.evaluate(t))
+            kappa = _pad3(surgery.curvature_vectors(curve, t))
+            magnitude = np.linalg.norm(kappa, axis=1)
+            largest = float(np.nanmax(magnitude)) if len(magnitude) else 0.0
+            if not (np.isfinite(largest) and largest > 0):
+                continue
+            # NB: a small step along -κN, projected: its direction on screen, and a length
+            # proportional to |κ| (a perspective foreshortens it with the curve).
+            extent = float(np.ptp(position, axis=0).max()) or 1.0
+            reach = 1e-3 * extent / largest
+            base, base_w = project_to_pixels(position, view.mvp, view.viewport)
+            tip, tip_w = project_to_pixels(position - kappa * reach, view.mvp, view.viewport)
+            offset = tip - base
+            longest = float(np.nanmax(np.linalg.norm(offset, axis=1)))
+            if not (np.isfinite(longest) and longest > 0):
+                continue
+            tips = base + offset * (style.comb_tooth / longest)
+        good = (base_w > 0) & (tip_w > 0) & np.isfinite(base).all(axis=1) \
+            & np.isfinite(tips).all(axis=1)
+        if not good.any():
+            continue
+        layer.primitives.append(Segments(base[good], tips[good], stroke))
+        layer.primitives.append(Polylines([tips[good]], [False], stroke))
+    return layer
+
+
+def continuity_markers_layer(scene: Any, curves: Sequence[Any], view: View,
+                             style: OverlayStyle) -> Layer | None:
+    """A disc at each joint of each curve, coloured by its order (:func:`joint_order`,
+    ``continuity_colors``): C2 green, C1 blue, G1 orange, C0 red — what
+    ``splineview check`` reports, where it is."""
+    if not scene.overlays.continuity_markers or not curves:
+        return None
+    centers: dict[str, list[np.ndarray]] = {order: [] for order in style.continuity_colors}
+    from splines import analysis
+
+    for curve in curves:
+        # NB: analysis numbers a joint by the segment that starts there, i.e. by its t
+        # (Curve.continuity numbers it by the user's key instead).
+        joints = analysis.continuity(curve.coefficients(), curve.closed)
+        if not joints:
+            continue
+        orders = np.array([joint_order(j) for j in joints])
+        where = np.array([j.index for j in joints], dtype=np.float64)
+        positions = curve.evaluate(np.clip(where, 0, curve.segments))
+        for order in centers:
+            chosen = positions[orders == order]
+            if len(chosen):
+                centers[order].append(chosen)
+    layer = Layer("continuity-markers")
+    for order, color in style.continuity_colors.items():
+        if centers[order]:
+            layer.primitives.append(Discs(np.concatenate(_same_dim(centers[order])), color,
+                                          style.continuity_diameter))
+    return layer
 
 
 # ---------------------------------------------------------------------- readable pictures
@@ -806,7 +1014,9 @@ def halo_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
     gaps); the SVG, which has no depth, paints them in the background colour, under the
     curves. Each halo sits behind its own curve
     by its depth slope times ``halo_depth_slope`` halo widths (:attr:`Layer.depth_offset`):
-    the curve's own neighbouring pieces, however steeply they recede, stay in front of it.
+    the curve's own neighbouring pieces, however steeply they recede, stay in front of it;
+    and by ``halo_depth_share`` of the depth range in view, so that where the stroke bends
+    in depth it stays whole (the halos cut strokes farther behind than that).
     """
     if not view.three_d or not shown(scene.overlays.halo, True) or scene.overlays.tubes:
         return None
@@ -819,7 +1029,14 @@ def halo_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
         widest = max(widest, halo)
         layer.primitives.append(CurvePrimitive(index, curve, Style(background, halo), spec.kind,
                                                halo_of=own))
-    layer.depth_offset = (style.halo_depth_slope * widest, style.halo_depth_constant)
+    # NB: a constant in NDC alone is no distance at all for a scene deep in a perspective
+    # (NDC depth crowds toward 1): 1e-5 left 1 px cracks across the nearest stroke of the
+    # gallery's trefoil, whose whole depth spans 1.2e-3 NDC. A share of what is seen
+    # scales with the scene and still cuts where strokes cross a few percent apart.
+    seen = visible_depth_range(curves, view)
+    span = 2.0 * (seen[1] - seen[0]) if seen is not None else 0.0
+    layer.depth_offset = (style.halo_depth_slope * widest,
+                          style.halo_depth_constant + style.halo_depth_share * span)
     return layer
 
 
@@ -942,63 +1159,171 @@ def _fit_text(text: str, size: float, room: float) -> str:
     return text[:low] + "…"
 
 
-def _occupancy(curves: Sequence[Any], view: View) -> np.ndarray:
-    """Window pixels of points along the curves, (n, 2): what a legend should not cover."""
-    parts = []
-    for curve in curves:
-        per_segment = max(1, min(16, 4000 // max(int(curve.segments), 1)))
-        points = curve.sample(per_segment) if curve.segments <= 4000 else curve.points
-        points = np.concatenate(_same_dim([points, curve.points]))  # and the key markers
-        pixels, clip_w = project_to_pixels(points, view.mvp, view.viewport)
-        parts.append(pixels[(clip_w > 0) & np.isfinite(pixels).all(axis=1)])
-    return np.concatenate(parts) if parts else np.zeros((0, 2))
+_LEGEND_CELL = 4.0   # px: the grid the legend's placement measures what it would cover in
+
+
+def _trace(paths: Sequence[np.ndarray], step: float, limit: float, budget: int
+           ) -> tuple[np.ndarray, float]:
+    """Points at most ``step`` apart along polylines of window pixels (each (n, 2)), and
+    the step used: longer when more than ``budget`` points would be needed; pieces longer
+    than ``limit`` px get no more points than ``limit`` needs (they cross the picture)."""
+    paths = [p for p in paths if len(p)]
+    if not paths:
+        return np.zeros((0, 2)), step
+    points = np.concatenate(paths)
+    owner = np.repeat(np.arange(len(paths)), [len(p) for p in paths])
+    a, b = points[:-1], points[1:]
+    with np.errstate(invalid="ignore", over="ignore"):
+        length = np.linalg.norm(b - a, axis=1)
+    good = (owner[1:] == owner[:-1]) & np.isfinite(length)
+    a, b, length = a[good], b[good], np.minimum(length[good], limit)
+    step = max(step, float(length.sum()) / budget)
+    count = np.maximum(np.ceil(length / step), 1).astype(np.int64)
+    first = np.cumsum(count) - count
+    piece = np.repeat(np.arange(len(count)), count)
+    fraction = (np.arange(int(count.sum())) - first[piece]) / count[piece]
+    traced = a[piece] + (b - a)[piece] * fraction[:, None]
+    ends = points[np.isfinite(points).all(axis=1)]
+    return np.concatenate([traced, ends[-1:]]), step
+
+
+def _widen(grid: np.ndarray, reach: int) -> np.ndarray:
+    """``grid`` with every True cell grown to a square ``2 reach + 1`` cells wide."""
+    for axis in (0, 1):
+        widened = grid.copy()
+        for shift in range(1, reach + 1):
+            if axis == 0:
+                widened[shift:] |= grid[:-shift]
+                widened[:-shift] |= grid[shift:]
+            else:
+                widened[:, shift:] |= grid[:, :-shift]
+                widened[:, :-shift] |= grid[:, shift:]
+        grid = widened
+    return grid
+
+
+def _occupancy(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+               ) -> np.ndarray:
+    """What a legend should not cover: (rows, cols) bool over cells of ``_LEGEND_CELL``
+    px (row 0 at the bottom), True where a curve's stroke, a key marker or the control
+    graph is drawn, or where the axes (2D) or the gizmo (3D) are."""
+    width, height = view.viewport
+    cell = _LEGEND_CELL
+    grid = np.zeros((int(np.ceil(height / cell)), int(np.ceil(width / cell))), dtype=bool)
+    markers = _shown_curves(scene.overlays.control_points, curves, view, style) \
+        if scene.overlays.control_points is not False else np.zeros(len(curves), dtype=bool)
+    graphs = _shown_curves(scene.overlays.control_graph, curves, view, style) \
+        if scene.overlays.control_graph is not False else np.zeros(len(curves), dtype=bool)
+    radius = 2.0 + max([0.5 * float(spec.width) for spec in scene.curves] or [0.0])
+    if markers.any():
+        radius = max(radius, 0.5 * style.point_diameter + 1.0)
+    # NB: at most about 40,000 samples and 200,000 traced points whatever the scene (a
+    # window rebuilds this each frame of a drag): more curves, coarser samples.
+    segments = sum(int(curve.segments) for curve in curves)
+    per_segment = int(np.clip(40000 // max(segments, 1), 1, 16))
+    lines = []
+    for index, curve in enumerate(curves):
+        lines.append(curve.sample(per_segment) if curve.segments <= 4000 else curve.points)
+        if graphs[index]:
+            lines.append(curve.points)
+    if lines:
+        # All curves projected at once, traced about a cell apart, marked in the grid, and
+        # the grid (not each point) widened by the strokes' radius.
+        lengths = [len(line) for line in lines]
+        pixels, clip_w = project_to_pixels(np.concatenate(_same_dim(lines)), view.mvp,
+                                           view.viewport)
+        pixels[~(clip_w > 0)] = np.nan
+        traced, step = _trace(np.split(pixels, np.cumsum(lengths)[:-1]), cell,
+                              2.0 * (width + height), 200_000)
+        inside = (traced[:, 0] >= -radius) & (traced[:, 0] < width + radius) \
+            & (traced[:, 1] >= -radius) & (traced[:, 1] < height + radius)
+        traced = traced[inside]
+        cols = np.clip(np.floor(traced[:, 0] / cell).astype(np.int64), 0, grid.shape[1] - 1)
+        rows = np.clip(np.floor(traced[:, 1] / cell).astype(np.int64), 0, grid.shape[0] - 1)
+        grid[rows, cols] = True
+        # A trace ``step`` apart passes within half a step of every cell it crosses.
+        grid = _widen(grid, int(np.ceil((radius + 0.5 * step) / cell)))
+    if shown(scene.overlays.axes, view.three_d):
+        if view.three_d:   # the gizmo's square
+            side = int(np.ceil((style.gizmo_centre[0] + style.gizmo_length + 16) / cell))
+            grid[:side, :side] = True
+        else:              # the tick labels along the left and bottom edges
+            grid[:, : int(np.ceil(40.0 / cell))] = True
+            grid[: int(np.ceil(24.0 / cell)), :] = True
+    return grid
+
+
+def _legend_place(grid: np.ndarray, box: tuple[float, float], margin: float,
+                  viewport: tuple[int, int]) -> tuple[float, float, int]:
+    """Where a legend box of ``box`` = (width, height) px goes: ``(x, y, covered)``, its
+    lowest corner in window pixels and how many occupied cells it would cover (-1: it
+    does not fit the picture).
+
+    A free corner first (top right, top left, bottom right, bottom left); else the free
+    place nearest to a corner; else the least covered place (ties: nearest a corner).
+    """
+    cell = _LEGEND_CELL
+    width, height = viewport
+    box_w, box_h = float(box[0]), float(box[1])
+    if box_w > width - 2 * margin or box_h > height - 2 * margin:
+        return (float(margin), float(height - margin - box_h), -1)
+    table = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int64)
+    table[1:, 1:] = grid.cumsum(axis=0).cumsum(axis=1)
+
+    def covered(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Occupied cells under boxes with lowest corners (x, y), arrays of pixels."""
+        c0 = np.clip(np.floor(x / cell).astype(np.int64), 0, grid.shape[1])
+        r0 = np.clip(np.floor(y / cell).astype(np.int64), 0, grid.shape[0])
+        c1 = np.clip(np.ceil((x + box_w) / cell).astype(np.int64), 0, grid.shape[1])
+        r1 = np.clip(np.ceil((y + box_h) / cell).astype(np.int64), 0, grid.shape[0])
+        return table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0]
+
+    right, top = width - margin - box_w, height - margin - box_h
+    corners = np.array([(right, top), (margin, top), (right, margin), (margin, margin)])
+    at_corners = covered(corners[:, 0], corners[:, 1])
+    free = np.flatnonzero(at_corners == 0)
+    if free.size:
+        x, y = corners[free[0]]
+        return (float(x), float(y), 0)
+    # Every place a cell apart between the margins, and the corners' distance to break ties.
+    xs = np.concatenate([np.arange(margin, right, cell), [right]])
+    ys = np.concatenate([np.arange(margin, top, cell), [top]])
+    x, y = np.meshgrid(xs, ys)
+    counts = covered(x, y)
+    distance = np.min([np.hypot(x - cx, y - cy) for cx, cy in corners], axis=0)
+    score = counts * (10.0 * (width + height)) + distance
+    best = np.unravel_index(int(np.argmin(score)), score.shape)
+    return (float(x[best]), float(y[best]), int(counts[best]))
 
 
 def legend_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                  ) -> Layer | None:
-    """The curves' names beside colour swatches, framed, in the emptiest corner.
+    """The curves' names beside colour swatches, framed, where it covers no data.
 
     Shown when a curve has a ``name`` (``overlays.legend`` null), or always with
-    ``overlays.legend: true``. The corner is the one (top right, top left, bottom right,
-    bottom left, in that order of preference) that the fewest points of the curves fall
-    in, leaving out the corners the axes take.
+    ``overlays.legend: true``. It goes to the first free corner (top right, top left,
+    bottom right, bottom left) — free of the curves' strokes, their markers and control
+    graphs, and of the axes; when every corner is taken, to the free place nearest a
+    corner (a gap between the curves, or outside their box), in smaller text if it fits
+    nowhere at full size; and where nothing is free, to the least covered place.
     """
-    import viewer.fonts as fonts
-
     entries = _legend_entries(scene)
     if not entries:
         return None
     width, height = view.viewport
-    size, row, pad = style.legend_text_size, style.legend_row, style.legend_padding
+    grid = _occupancy(scene, curves, view, style)
     margin = style.legend_margin
-    # What fits: as many rows as the picture is tall (the last one says how many more),
-    # labels as long as it is wide (cut with an ellipsis).
-    rows = max(1, int((height - 2 * margin - 2 * pad - size) // row) + 1)
-    if len(entries) > rows:
-        entries = [*entries[: rows - 1], (f"and {len(entries) - rows + 1} more", None)]
-    room = max(width - 2 * margin - 2 * pad - style.legend_swatch - 8, 4 * size)
-    entries = [(_fit_text(label, size, room), spec) for label, spec in entries]
-    text_width = max(fonts.text_width(label, size) for label, _ in entries)
-    box_w = 2 * pad + style.legend_swatch + 8 + text_width
-    box_h = 2 * pad + row * (len(entries) - 1) + size
-    axes = shown(scene.overlays.axes, view.three_d)
-    low_x = margin + (40.0 if axes and not view.three_d else 0.0)
-    low_y = margin + (24.0 if axes and not view.three_d else 0.0)
-    corners = [(width - margin - box_w, height - margin - box_h),   # top right
-               (low_x, height - margin - box_h),                      # top left
-               (width - margin - box_w, low_y),                       # bottom right
-               (low_x, low_y)]                                        # bottom left
-    if axes and view.three_d:
-        corners.pop()  # the gizmo's
-    pixels = _occupancy(curves, view)
-
-    def covered(corner: tuple[float, float]) -> int:
-        x, y = corner
-        inside = ((pixels[:, 0] > x - 4) & (pixels[:, 0] < x + box_w + 4)
-                  & (pixels[:, 1] > y - 4) & (pixels[:, 1] < y + box_h + 4))
-        return int(inside.sum())
-
-    x, y = min(corners, key=covered)  # NB: min keeps the first of equal corners
+    for scale in (1.0, 0.85, 0.72):
+        layout = _legend_box(entries, style.legend_text_size * scale, style, view, scale)
+        x, y, covered = _legend_place(grid, layout[0], margin, (width, height))
+        if covered == 0:
+            break
+    else:
+        # Nowhere free, even smaller: full size, at the least covered place.
+        scale = 1.0
+        layout = _legend_box(entries, style.legend_text_size, style, view, scale)
+        x, y, _ = _legend_place(grid, layout[0], margin, (width, height))
+    (box_w, box_h), entries, size, row, pad = layout
     x, y = float(np.floor(x)) + 0.5, float(np.floor(y)) + 0.5
     ink = _ink(scene, (0.1, 0.1, 0.1, 1.0), (0.9, 0.9, 0.9, 1.0))
     frame = np.array([[x, y], [x + box_w, y], [x + box_w, y + box_h], [x, y + box_h]])
@@ -1007,16 +1332,39 @@ def legend_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlaySt
     layer.primitives.append(Rect((x, y), (box_w, box_h), panel))
     layer.primitives.append(Polylines([frame], [True], Style(
         _ink(scene, (0.75, 0.75, 0.75, 1.0), (0.4, 0.4, 0.4, 1.0)), 1.0)))
+    swatch_length = style.legend_swatch * scale
     for number, (label, spec) in enumerate(entries):
         middle = y + box_h - pad - 0.5 * size - number * row
         if spec is not None:
             start = np.array([[x + pad, middle]])
-            end = start + [style.legend_swatch, 0.0]
+            end = start + [swatch_length, 0.0]
             swatch = Style(_color(spec.color), float(np.clip(spec.width, 2.0, 8.0)))
             layer.primitives.append(Segments(start, end, swatch))
-        layer.primitives.append(_label(label, x + pad + style.legend_swatch + 8, middle, size,
-                                       ink, view, "left"))
+        layer.primitives.append(_label(label, x + pad + swatch_length + 8 * scale, middle,
+                                       size, ink, view, "left"))
     return layer
+
+
+def _legend_box(entries: list[tuple[str, Any]], size: float, style: OverlayStyle, view: View,
+                scale: float) -> tuple:
+    """The legend's ((width, height), entries, text size, row, padding) at ``scale``."""
+    import viewer.fonts as fonts
+
+    width, height = view.viewport
+    row, pad = style.legend_row * scale, style.legend_padding * scale
+    swatch = style.legend_swatch * scale
+    margin = style.legend_margin
+    # What fits: as many rows as the picture is tall (the last one says how many more),
+    # labels as long as it is wide (cut with an ellipsis).
+    rows = max(1, int((height - 2 * margin - 2 * pad - size) // row) + 1)
+    if len(entries) > rows:
+        entries = [*entries[: rows - 1], (f"and {len(entries) - rows + 1} more", None)]
+    room = max(width - 2 * margin - 2 * pad - swatch - 8 * scale, 4 * size)
+    entries = [(_fit_text(label, size, room), spec) for label, spec in entries]
+    text_width = max(fonts.text_width(label, size) for label, _ in entries)
+    box_w = 2 * pad + swatch + 8 * scale + text_width
+    box_h = 2 * pad + row * (len(entries) - 1) + size
+    return (box_w, box_h), entries, size, row, pad
 
 
 def window_depth(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:
@@ -1053,17 +1401,57 @@ def depth_fade_factor(depth: np.ndarray, fade: tuple[float, float, float]) -> np
     return 1.0 - strength * where
 
 
+def visible_depth_range(curves: Sequence[Any], view: View) -> tuple[float, float] | None:
+    """(nearest, farthest) window depth of the curves where they are in the picture, or
+    None when no part of them is (or in 2D).
+
+    Samples each curve (16 a segment, fewer for long curves) and keeps those inside the
+    view's frustum: a curve around the eye, most of it beside or behind the camera, spans
+    only the depths of the part seen.
+
+    Examples
+    --------
+    >>> from viewer.camera import look_at, perspective
+    >>> mvp = perspective(60.0, 1.0, 0.1, 100.0) @ look_at((0, 0, 0), (0, 0, -1), (0, 1, 0))
+    >>> view = View(mvp, (100, 100), True)
+    >>> ring = splines.CatmullRomSpline([[3, 0, 0], [0, 0, -3], [-3, 0, 0], [0, 0, 3]],
+    ...                                 closed=True)
+    >>> near, far = visible_depth_range([ring], view)
+    >>> bool(far - near < 0.01)     # only the arc ahead of the eye counts
+    True
+    """
+    if not view.three_d or not curves:
+        return None
+    budget = max(1, 40000 // max(sum(int(c.segments) for c in curves), 1))
+    parts = []
+    for curve in curves:
+        points = curve.sample(max(1, min(16, budget)))
+        homogeneous = np.ones((len(points), 4))
+        homogeneous[:, :3] = _pad3(np.asarray(points, dtype=np.float64))
+        parts.append(homogeneous)
+    clip = np.concatenate(parts) @ np.asarray(view.mvp, dtype=np.float64).T
+    w = clip[:, 3]
+    with np.errstate(invalid="ignore", over="ignore"):
+        seen = (w > 0) & (np.abs(clip[:, :2]) <= 1.02 * w[:, None]).all(axis=1) \
+            & (np.abs(clip[:, 2]) <= w)
+        depth = 0.5 * (clip[seen, 2] / w[seen] + 1.0)
+    depth = depth[np.isfinite(depth)]
+    if not len(depth):
+        return None
+    return float(depth.min()), float(depth.max())
+
+
 def _depth_fade(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                 ) -> tuple[float, float, float] | None:
-    """(strength, depth_near, depth_far) over the keys in front of the eye, or None (2D,
-    turned off, or all keys at one depth)."""
+    """(strength, depth_near, depth_far) over what of the curves is in the picture
+    (:func:`visible_depth_range`): the nearest visible stroke at full colour. None in 2D,
+    turned off, or with everything seen at one depth."""
     if not view.three_d or not curves or not shown(scene.overlays.depth_fade, True):
         return None
-    depth = window_depth(_all_keys(curves), view.mvp)
-    depth = depth[np.isfinite(depth)]
-    if len(depth) < 2:
+    seen = visible_depth_range(curves, view)
+    if seen is None:
         return None
-    near, far = float(depth.min()), float(depth.max())
+    near, far = seen
     if not far - near > 1e-6:
         return None
     return (float(style.depth_fade), near, far)
@@ -1084,8 +1472,10 @@ SCENE_LAYERS: list[LayerFunction] = [
     convex_hull_layer,
     control_graph_layer,
     curves_layer,
+    curvature_comb_layer,
     tangents_layer,
     control_points_layer,
+    continuity_markers_layer,
     axes_layer,
     legend_layer,
 ]

@@ -628,8 +628,12 @@ class Camera:
 class Overlays:
     """Which helpers are drawn with every curve.
 
-    ``legend``, ``grid``, ``axes``, ``halo`` and ``depth_fade`` may be None, "automatic":
-    the legend is shown when a curve has a ``name``; the ground grid, the axis gizmo, the
+    ``control_points``, ``control_graph``, ``legend``, ``grid``, ``axes``, ``halo`` and
+    ``depth_fade`` may be None, "automatic": a curve's control points and control graph are
+    shown while its keys are sparse on screen (their median spacing at least
+    ``viewer.layers.OverlayStyle.auto_key_spacing`` pixels), so that dense data (a traced
+    contour, a price series) reads as a curve; ``true`` shows them whatever the density.
+    The legend is shown when a curve has a ``name``; the ground grid, the axis gizmo, the
     halos (a background-coloured gap around each stroke, so that a nearer stroke cuts a
     farther one where they cross) and the depth fade (farther strokes fainter) are shown
     in 3D and not in 2D. ``axes`` in 2D draws axes with ticks and labels along the left
@@ -638,14 +642,14 @@ class Overlays:
 
     Examples
     --------
-    >>> Overlays(convex_hull=True).control_points
+    >>> Overlays(convex_hull=True).control_points is None   # automatic: sparse keys
     True
     >>> Overlays().grid is None     # automatic: on in 3D
     True
     """
 
-    control_points: bool = True
-    control_graph: bool = True
+    control_points: bool | None = None
+    control_graph: bool | None = None
     convex_hull: bool = False
     tangents: bool = False
     curvature_comb: bool = False
@@ -1163,31 +1167,38 @@ def _one_line(match: re.Match[str]) -> str:
 
 
 def _framing_camera(points: np.ndarray, size: tuple[int, int]) -> Camera:
-    """A camera that shows ``points`` with a margin."""
+    """A camera that shows ``points`` with a margin: 2D keys in a 2D view, 3D ones in a
+    3D view from above and to the side (:func:`viewer.camera.frame_bounds`,
+    :func:`viewer.camera.frame_eye`, the framing of the window's ``f`` too).
+
+    The default for a scene file without a camera, and for :meth:`Scene.from_points`.
+    """
+    from viewer.camera import frame_bounds, frame_eye
+
     points = np.asarray(points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] not in (2, 3) or not len(points):
+    try:
+        if points.shape[1] == 2:
+            return Camera(mode="2d", bounds=frame_bounds(points, size))
+        eye, target = frame_eye(points, size)
+    except (ValueError, IndexError):   # no finite key, or not (n, 2) / (n, 3)
         return Camera()
-    low, high = points.min(axis=0), points.max(axis=0)
-    centre, extent = (low + high) / 2, float(np.max(high - low)) or 1.0
-    if points.shape[1] == 2:
-        half = (high - low) / 2 + 0.08 * extent
-        half = np.maximum(half, 0.08 * extent)
-        aspect = size[0] / size[1]
-        half = np.maximum(half, [half[1] * aspect, half[0] / aspect])
-        return Camera(
-            mode="2d", bounds=tuple(float(v) for v in (*(centre - half), *(centre + half)))
-        )
-    radius = 0.5 * float(np.linalg.norm(high - low)) or 1.0
-    direction = np.array([0.45, 0.35, 0.82]) / np.linalg.norm([0.45, 0.35, 0.82])
-    distance = 1.15 * radius / math.sin(math.radians(45.0) / 2)
-    eye = centre + distance * direction
-    return Camera(
-        mode="3d",
-        eye=tuple(float(v) for v in eye),
-        target=tuple(float(v) for v in centre),
-        up=(0.0, 1.0, 0.0),
-        fov=45.0,
-    )
+    return Camera(mode="3d", eye=eye, target=target, up=(0.0, 1.0, 0.0), fov=45.0)
+
+
+def _keys_of(scene: Scene) -> np.ndarray:
+    """Every key of the scene's curves and every control point of its surfaces, (n, 3)
+    when any is 3D, else (n, 2)."""
+    arrays = [np.asarray(spec.points, dtype=np.float64) for spec in scene.curves]
+    for spec in getattr(scene, "surfaces", None) or ():
+        net = spec.net if spec.net is not None else spec.patches
+        if net is None:
+            try:   # built from the scene's curves: its Bezier form
+                net = spec.bezier_patches(scene)[0]
+            except (ValueError, TypeError):
+                continue
+        arrays.append(np.asarray(net, dtype=np.float64).reshape(-1, 3))
+    dim = max(a.shape[1] for a in arrays)
+    return np.concatenate([np.pad(a, ((0, 0), (0, dim - a.shape[1]))) for a in arrays])
 
 
 # --------------------------------------------------------------------------- from the file types
@@ -1219,6 +1230,11 @@ def _build(document: Any) -> Scene:
         scene.animation = Animation(**_schema.given(given["animation"]))
     if "surfaces" in given:
         scene.surfaces = _surfaces(given["surfaces"], scene)
+    if "camera" not in given and (scene.curves or getattr(scene, "surfaces", None)):
+        # NB: the default camera shows (0, 0)-(800, 600): keys elsewhere, or a few units
+        # across, were a dot in a corner. A file without a camera shows its keys framed
+        # (and its surfaces' control points).
+        scene.camera = _framing_camera(_keys_of(scene), scene.size)
     if scene.curves and scene.animation.curve >= len(scene.curves):
         raise _Problem(
             "animation.curve",
