@@ -29,6 +29,8 @@ __all__ = [
     "segment_lengths",
     "arc_length",
     "arc_length_parameters",
+    "parameters_at_lengths",
+    "lengths_at_parameters",
     "closest_parameter",
     "frames",
     "convex_hull",
@@ -471,11 +473,83 @@ def arc_length_parameters(coeffs: np.ndarray, count: int) -> np.ndarray:
     count = int(count)
     segments = c.shape[0]
     segment, lo, hi, length = _length_intervals(c)
-    cumulative = np.cumsum(length)
-    total = float(cumulative[-1])
+    total = float(length.sum())
     if not total > 0.0:
         return np.linspace(0.0, segments, count)
-    target = np.linspace(0.0, total, count)
+    t = _invert_lengths(c, np.linspace(0.0, total, count), (segment, lo, hi, length))
+    t[0], t[-1] = 0.0, float(segments)
+    return np.maximum.accumulate(t)
+
+
+def parameters_at_lengths(coeffs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Parameters ``t`` where the arc length from the start reaches ``lengths``.
+
+    The inverse of :func:`lengths_at_parameters`, by the same Newton inversion as
+    :func:`arc_length_parameters` (which asks for equally spaced lengths); lengths outside
+    ``[0, total]`` are clipped to it. A curve of zero length gives ``t = 0``.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (segments, 4, dim)
+    lengths : array_like, shape (n,)
+        Arc lengths from the start, any order.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``t`` in ``[0, segments]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]], dtype=float)   # length 5
+    >>> parameters_at_lengths(line, [0.0, 2.5, 5.0]).round(12).tolist()
+    [0.0, 0.5, 1.0]
+    """
+    c = _as_coeffs(coeffs)
+    wanted = np.atleast_1d(np.asarray(lengths, dtype=np.float64))
+    if wanted.ndim != 1 or not np.isfinite(wanted).all():
+        raise ValueError("lengths: expected a 1D array of finite numbers")
+    intervals = _length_intervals(c)
+    total = float(intervals[3].sum())
+    if not total > 0.0:
+        return np.zeros_like(wanted)
+    return _invert_lengths(c, np.clip(wanted, 0.0, total), intervals)
+
+
+def lengths_at_parameters(coeffs: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Arc length from the start of the curve to each parameter ``t``.
+
+    The lengths of the adaptive partition's intervals before ``t`` (as in
+    :func:`segment_lengths`), plus the same Gauss–Legendre rule over the rest.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]], dtype=float)   # length 5
+    >>> lengths_at_parameters(line, [0.0, 0.5, 1.0]).tolist()
+    [0.0, 2.5, 5.0]
+    """
+    c = _as_coeffs(coeffs)
+    segments = c.shape[0]
+    params = _as_parameters(t, segments)
+    segment, lo, _, length = _length_intervals(c)
+    cumulative = np.cumsum(length)
+    k, u = _split_parameter(params, segments)
+    # The last accepted interval of segment k starting at or before u.
+    keys = segment * 2.0 + lo
+    interval = np.searchsorted(keys, k * 2.0 + u, side="right") - 1
+    before = cumulative[interval] - length[interval]
+    start = lo[interval]
+    return before + _speed_integral(_squared_speed(c), k, start, u)
+
+
+def _invert_lengths(c: np.ndarray, target: np.ndarray,
+                    intervals: tuple[np.ndarray, ...]) -> np.ndarray:
+    """Parameters at arc lengths ``target`` (already within [0, total])."""
+    segment, lo, hi, length = intervals
+    cumulative = np.cumsum(length)
+    total = float(cumulative[-1])
     # First interval whose end reaches the target; its start length is `before`.
     interval = np.minimum(np.searchsorted(cumulative, target, side="left"), len(length) - 1)
     before = cumulative[interval] - length[interval]
@@ -501,9 +575,7 @@ def arc_length_parameters(coeffs: np.ndarray, count: int) -> np.ndarray:
         u = np.where(converged, u, np.where(inside, newton, 0.5 * (u_lo + u_hi)))
         if np.all(converged | (u_hi - u_lo <= 4e-16)):
             break
-    t = k + u
-    t[0], t[-1] = 0.0, float(segments)
-    return np.maximum.accumulate(np.clip(t, 0.0, segments))
+    return np.clip(k + u, 0.0, c.shape[0])
 
 
 # --------------------------------------------------------------------------------------
