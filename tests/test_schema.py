@@ -74,7 +74,8 @@ def test_curve_fields_are_the_dataclass_fields() -> None:
 
 def test_each_kind_has_its_registry_fields_and_ends() -> None:
     definitions = json_schema()["$defs"]
-    common = {"kind", "points", "color", "width", "name", "min_continuity"}
+    common = {"kind", "points", "color", "width", "name", "min_continuity",
+              "times", "ease_to", "ease_from"}   # the last three: any curve can be a path
     mapping = definitions["Scene"]["properties"]["curves"]["items"]["discriminator"]["mapping"]
     assert set(mapping) == set(REGISTRY)
     for kind, info in REGISTRY.items():

@@ -1,13 +1,20 @@
-"""``splineview animate``: a marker travelling a curve at constant speed, as a GIF (or MP4).
+"""``splineview animate``: an object (or a marker) travelling a path, as GIF or MP4.
 
-The marker's stops come from ``splines``: ``curve.arc_length_parameters(count)`` gives
-parameters equally spaced *by arc length* (so the marker moves at constant speed however
-the curve is parametrized), and ``curve.frames(t)`` the rotation-minimizing tangent that
-orients it. The scene itself does not change from frame to frame, so it is rendered once
-by :func:`viewer.gl.renderer.render`; each frame is that image with the marker composited on
-top (dark, white rim), drawn with Pillow at 4× resolution and downsampled (anti-aliased
-edges). The GL renderer has no hook for an extra shape in its pass; drawing on the
-read-back image keeps the marker above everything, like the control points.
+When is the object where: :func:`scene_motion` makes a :class:`splines.timing.Motion` of
+the scene's path (``animation.curve``) from its ``times`` and per-key eases, or from
+``animation.duration`` and ``speed`` (constant speed by default, as this command always
+did), with ``animation.easing`` over the pass. How it turns: :func:`poses` adds the
+rotation of :func:`splines.orientation.orientation` (``animation.orientation``).
+
+With ``animation.object`` (``{"curve": i}``, or ``{"surface": j}`` where the scene has
+surfaces) that item itself moves: :func:`scene_at` is the scene at one time, its keys
+placed rigidly at ``R · (p − origin) + position`` (``origin``: ``animation.origin``, or
+the centre of the item's bounding box), and each frame is that scene rendered by
+:func:`viewer.render` — the GPU pipeline, in 3D with depth. ``animation.camera_path``
+puts the eye on another curve, looking along its tangent (a fly-through). Without an
+object, the scene is rendered once and a marker (``animation.shape``) is composited on
+each frame, as before (drawn with Pillow at 4× and downsampled; above everything, like
+the control points).
 
 Example
 -------
@@ -22,15 +29,19 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import Any, TextIO
 
 import numpy as np
 from PIL import Image, ImageDraw
 
+from splines.orientation import orientation, quaternions
+from splines.timing import Motion
 from viewer.camera import project_to_pixels, view_projection
 
 __all__ = ["marker_stops", "marker_pixels", "draw_marker", "animate", "write_frames",
-           "ProgressBar"]
+           "ProgressBar", "Poses", "scene_motion", "poses", "object_origin", "place",
+           "scene_at", "camera_at"]
 
 _SUPERSAMPLE = 4
 #: The marker: dark fill with a white rim, visible on light and dark backgrounds alike and
@@ -46,13 +57,209 @@ _SHAPES = {
 }
 
 
-def _animated_curve(scene: Any) -> Any:
-    index = scene.animation.curve
+def scene_motion(scene: Any, index: int | None = None) -> Motion:
+    """The :class:`splines.timing.Motion` of curve ``index`` (default: the path,
+    ``animation.curve``) under the scene's animation settings.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> motion = scene_motion(Scene.demo())
+    >>> motion.duration, motion.speed_mode
+    (4.0, 'constant')
+    """
+    animation = scene.animation
+    index = animation.curve if index is None else index
     if not 0 <= index < len(scene.curves):
         raise ValueError(
             f"animation.curve: {index} is not a curve index (the scene has "
             f"{len(scene.curves)} curve(s))")
-    return scene.curves[index].to_curve()
+    spec = scene.curves[index]
+    speed = animation.speed or ("keys" if spec.times is not None else "constant")
+    try:
+        return Motion(spec.to_curve(), spec.times, duration=animation.duration, speed=speed,
+                      ease_to=spec.ease_to, ease_from=spec.ease_from, easing=animation.easing)
+    except ValueError as error:
+        raise ValueError(f"curves[{index}].{error}") from None
+
+
+@dataclass(frozen=True)
+class Poses:
+    """Where the moving object is and how it is turned at each of ``times``.
+
+    Attributes
+    ----------
+    times : (n,) seconds
+    positions : (n, 3) scene units (z = 0 for a 2D path)
+    rotations : (n, 3, 3) columns: the object's +x (forward), +y, +z in the scene
+    quaternions : (n, 4) the rotations as (x, y, z, w)
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    rotations: np.ndarray
+
+    @property
+    def quaternions(self) -> np.ndarray:
+        return quaternions(self.rotations)
+
+
+def _lift(points: np.ndarray) -> np.ndarray:
+    points = np.asarray(points, dtype=np.float64)
+    if points.shape[-1] == 2:
+        return np.concatenate([points, np.zeros((*points.shape[:-1], 1))], axis=-1)
+    return points
+
+
+def poses(scene: Any, times: np.ndarray, motion: Motion | None = None) -> Poses:
+    """Position and rotation of the moving object at ``times`` (seconds).
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> p = poses(Scene.demo(), [0.0, 2.0])
+    >>> p.positions.shape, p.rotations.shape
+    ((2, 3), (2, 3, 3))
+    """
+    motion = scene_motion(scene) if motion is None else motion
+    animation = scene.animation
+    tau = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    t, _ = motion.parameter(tau)
+    positions = _lift(motion.path.evaluate(t).reshape(len(t), -1))
+    if animation.orientation == "none":
+        rotations = np.broadcast_to(np.eye(3), (len(t), 3, 3)).copy()
+    else:
+        lateral = motion.lateral_acceleration(tau) if animation.max_bank > 0 else None
+        rotations = orientation(motion.path, t, animation.orientation, up=animation.up,
+                                lateral=lateral, gravity=animation.gravity,
+                                max_bank=animation.max_bank)
+    return Poses(tau, positions, rotations)
+
+
+def _moving_item(scene: Any) -> tuple[str, int]:
+    moving = scene.animation.object or {}
+    (kind, index), = moving.items()
+    items = scene.curves if kind == "curve" else getattr(scene, "surfaces", [])
+    if not 0 <= index < len(items):
+        raise ValueError(f"animation.object.{kind}: {index} does not exist (the scene has "
+                         f"{len(items)})")
+    return kind, index
+
+
+def _item_points(scene: Any) -> np.ndarray:
+    kind, index = _moving_item(scene)
+    if kind == "curve":
+        return _lift(scene.curves[index].points)
+    patches, _ = scene.surfaces[index].bezier_patches(scene)
+    return np.asarray(patches, dtype=np.float64).reshape(-1, 3)
+
+
+def object_origin(scene: Any) -> np.ndarray:
+    """The point of the moving object that rides on the path, (3,): ``animation.origin``,
+    or the centre of the bounding box of the object's keys."""
+    if scene.animation.origin is not None:
+        return _lift(np.asarray(scene.animation.origin, dtype=np.float64))
+    points = _item_points(scene)
+    return (points.min(axis=0) + points.max(axis=0)) / 2
+
+
+def place(points: np.ndarray, origin: np.ndarray, position: np.ndarray,
+          rotation: np.ndarray) -> np.ndarray:
+    """``R · (p − origin) + position`` for points ``(..., 3)``.
+
+    Examples
+    --------
+    >>> quarter = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    >>> place(np.array([[1.0, 0, 0]]), np.zeros(3), np.array([5.0, 0, 0]), quarter).tolist()
+    [[5.0, 1.0, 0.0]]
+    """
+    return (np.asarray(points) - origin) @ rotation.T + position
+
+
+_TANGENT_FIELDS = ("start_tangent", "end_tangent", "tangents", "tangents_in", "tangents_out")
+
+
+def _placed_curve(spec: Any, origin: np.ndarray, position: np.ndarray,
+                  rotation: np.ndarray, dim: int) -> Any:
+    def cut(values: np.ndarray) -> np.ndarray:
+        return values[..., :dim]
+
+    moved = {"points": cut(place(_lift(spec.points), origin, position, rotation))}
+    for name in _TANGENT_FIELDS:
+        value = getattr(spec, name)
+        if value is not None:
+            moved[name] = cut(_lift(value) @ rotation.T)
+    return replace(spec, **moved)
+
+
+def scene_at(scene: Any, pose_index: int, posed: Poses, origin: np.ndarray | None = None
+             ) -> Any:
+    """The scene with the moving object placed at pose ``pose_index`` of ``posed`` (and
+    the camera on ``animation.camera_path`` at that time).
+
+    A 2D scene keeps a 2D object (the pose's z and out-of-plane turns dropped: a 2D
+    path's frames turn in the plane); a 3D path lifts a 2D object to z = 0.
+    """
+    origin = object_origin(scene) if origin is None else origin
+    kind, index = _moving_item(scene)
+    position, rotation = posed.positions[pose_index], posed.rotations[pose_index]
+    changes: dict[str, Any] = {}
+    if kind == "curve":
+        spec = scene.curves[index]
+        three_d = scene.camera.mode == "3d" or scene.curves[scene.animation.curve].points.shape[1] == 3
+        dim = 3 if three_d else spec.points.shape[1]
+        curves = list(scene.curves)
+        curves[index] = _placed_curve(spec, origin, position, rotation, dim)
+        changes["curves"] = curves
+    else:
+        surfaces = list(scene.surfaces)
+        surfaces[index] = _placed_surface(surfaces[index], scene, origin, position, rotation)
+        changes["surfaces"] = surfaces
+    if scene.animation.camera_path is not None:
+        changes["camera"] = camera_at(scene, float(posed.times[pose_index]))
+    return replace(scene, **changes)
+
+
+def _placed_surface(spec: Any, scene: Any, origin: np.ndarray, position: np.ndarray,
+                    rotation: np.ndarray) -> Any:
+    """A surface spec placed rigidly: its Bezier patches moved (weights unchanged)."""
+    patches, weights = spec.bezier_patches(scene)
+    moved = place(np.asarray(patches, dtype=np.float64), origin, position, rotation)
+    return replace(spec, kind="bezier", patches=moved, weights=weights,
+                   **({"net": None} if hasattr(spec, "net") else {}),
+                   **({"source": None} if hasattr(spec, "source") else {}))
+
+
+def camera_at(scene: Any, time: float) -> Any:
+    """The scene's camera on ``animation.camera_path`` at ``time``: the eye on the path,
+    looking along its direction of travel, ``up`` kept (the camera's own); a 3D camera
+    whatever the scene's was.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> scene = Scene.demo()
+    >>> scene.animation.camera_path = 0
+    >>> camera_at(scene, 1.0).mode
+    '3d'
+    """
+    index = scene.animation.camera_path
+    motion = scene_motion(scene, index)
+    eye = _lift(motion.position(time))[0]
+    heading = _lift(motion.velocity(time))[0]
+    if not np.linalg.norm(heading) > 0:   # at rest: the direction the path goes on in
+        t, _ = motion.parameter(time)
+        heading = orientation(motion.path, t)[0, :, 0]
+    heading = heading / np.linalg.norm(heading)
+    camera = scene.camera
+    reach = float(np.linalg.norm(np.subtract(camera.target, camera.eye))) if (
+        camera.mode == "3d") else float(np.ptp(_lift(scene.curves[index].points), axis=0).max())
+    up = np.asarray(camera.up, dtype=np.float64)
+    if np.linalg.norm(np.cross(heading, up)) <= 1e-9 * np.linalg.norm(up):
+        up = orientation(motion.path, motion.parameter(time)[0])[0, :, 1]
+    return replace(camera, mode="3d", eye=tuple(eye.tolist()),
+                   target=tuple((eye + (reach or 1.0) * heading).tolist()),
+                   up=tuple(float(v) for v in up))
 
 
 def marker_stops(curve: Any, frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -264,16 +471,18 @@ def animate(
     size: Sequence[int] | None = None,
     progress: TextIO | None | bool = True,
 ) -> np.ndarray:
-    """Write an animation of the scene's marker travelling its animated curve.
+    """Write an animation of the scene's moving object (or marker) travelling its path.
 
     Parameters
     ----------
     scene : viewer.scene.Scene
-        ``scene.animation`` picks the curve, the marker ``shape`` and its ``size`` (px).
+        ``scene.animation`` picks the path, its timing and orientation, the moving object
+        (rendered each frame) or the marker ``shape`` and ``size`` (px).
     path : str or os.PathLike
         ``.gif`` (Pillow) or ``.mp4`` (needs ``imageio-ffmpeg``).
     frames : int
-        Frames per pass, ≥ 2.
+        Frames per pass, ≥ 2, evenly spaced in time over it (a closed path's last frame
+        is one step before its first again, so the GIF loops).
     fps : float
         Frames per second, > 0.
     size : (width, height), optional
@@ -284,7 +493,7 @@ def animate(
     Returns
     -------
     (frames, dim) ndarray
-        The marker's position in each frame, scene units: equally spaced along the curve.
+        Where the object (its origin) or the marker is in each frame, scene units.
 
     Raises
     ------
@@ -316,18 +525,31 @@ def animate(
         raise ValueError(f"{target}: expected a .gif or .mp4 file name")
     if suffix == ".mp4":
         _mp4_writer()     # before the work: fail early when no video writer is installed
-    curve = _animated_curve(scene)
-    _, positions, tangents = marker_stops(curve, frames)
-    image_size = tuple(int(v) for v in (scene.size if size is None else size))
-    centres, angles = marker_pixels(scene, positions, tangents, image_size)
-    base = render(scene, image_size)
+    motion = scene_motion(scene)
+    posed = poses(scene, motion.frame_times(frames), motion)
+    positions = posed.positions[:, : scene.curves[scene.animation.curve].points.shape[1]]
+    image_size = (width, height)
     stream = sys.stderr if progress is True else (progress or None)
     bar = ProgressBar(len(positions), stream, label=f"{os.path.basename(target)}")
     images = []
-    for centre, angle in zip(centres, angles, strict=True):
-        images.append(draw_marker(base, centre, float(angle), scene.animation.shape,
-                                  float(scene.animation.size), MARKER_FILL))
-        bar.advance()
+    if scene.animation.object is not None:
+        origin = object_origin(scene)
+        for index in range(len(positions)):
+            images.append(render(scene_at(scene, index, posed, origin), image_size))
+            bar.advance()
+    else:
+        following = scene.animation.camera_path is not None
+        base = None if following else render(scene, image_size)
+        for index in range(len(positions)):
+            view = scene
+            if following:
+                view = replace(scene, camera=camera_at(scene, float(posed.times[index])))
+            centre, angle = marker_pixels(view, positions[index : index + 1],
+                                          posed.rotations[index : index + 1, :, 0], image_size)
+            frame = render(view, image_size) if following else base
+            images.append(draw_marker(frame, centre[0], float(angle[0]), scene.animation.shape,
+                                      float(scene.animation.size), MARKER_FILL))
+            bar.advance()
     write_frames(images, target, fps)
     bar.close()
     return positions

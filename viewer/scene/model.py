@@ -350,6 +350,13 @@ class CurveSpec:
         A label.
     min_continuity : {"C0", "C1", "C2", "G0", "G1", "G2"}, optional
         What ``splineview check`` demands at every joint.
+    times : array_like, shape (segments + 1,), optional
+        As a path of ``animation``: seconds at each joint (one per key for interpolating
+        kinds, plus one for a closed curve's return to its first key), strictly
+        increasing (``splines.timing``, ``docs/animation.md``).
+    ease_to, ease_from : float or array_like of shape (segments + 1,)
+        As a path: per joint, the fraction in [0, 1] of the interval arriving at
+        (``ease_to``) or leaving (``ease_from``) it spent slowing down or speeding up.
 
     Examples
     --------
@@ -375,12 +382,16 @@ class CurveSpec:
     width: float = 3.0
     name: str = ""
     min_continuity: str | None = None
+    times: np.ndarray | None = None
+    ease_to: float | np.ndarray = 0.0
+    ease_from: float | np.ndarray = 0.0
 
     def __post_init__(self) -> None:
         self.points = _as_float_array(self.points, 2)
         for name in ("start_tangent", "end_tangent", "tangents", "tangents_in", "tangents_out"):
             setattr(self, name, _as_float_array(getattr(self, name), 2))
-        for name in ("tension", "bias", "continuity"):
+        self.times = _as_float_array(self.times, 2)
+        for name in ("tension", "bias", "continuity", "ease_to", "ease_from"):
             setattr(self, name, _as_float_array(getattr(self, name), 1))
 
     def __eq__(self, other: object) -> bool:
@@ -660,19 +671,65 @@ class Overlays:
 
 @dataclass
 class Animation:
-    """``splineview animate``: a ``shape`` of ``size`` pixels travels curve ``curve``
-    at constant speed, one pass in ``duration`` seconds.
+    """``splineview animate``: something travels the path ``curve``.
+
+    Without ``object`` a marker ``shape`` of ``size`` pixels is drawn on the frames; with
+    ``object`` (``{"curve": i}`` or ``{"surface": j}``) that scene item itself moves, its
+    keys placed rigidly by ``R · (p − origin) + position`` and rendered in 3D with depth
+    (``docs/animation.md``).
+
+    Parameters
+    ----------
+    curve : int
+        The path: a curve index. Its ``times`` (or, without them, ``duration`` and
+        ``speed``) say when it is where; its ``ease_to``/``ease_from`` ease per key.
+    duration : float
+        Seconds of one pass when the path has no ``times``.
+    shape, size : str, float
+        The marker (pixels) when there is no ``object``.
+    object : dict, optional
+        ``{"curve": i}`` or ``{"surface": j}``: the item that moves.
+    origin : (dim,) tuple, optional
+        The point of the object that rides on the path (default: the centre of its
+        keys' bounding box).
+    orientation : {"rmf", "frenet", "up", "none"}
+        How it turns (``splines.orientation``); "none": it keeps its own orientation.
+    up, max_bank, gravity : tuple, float, float
+        For ``"up"``: the world's up, the largest bank in degrees (0: none), and gravity in
+        scene units per second² (bank = atan(lateral acceleration / gravity)).
+    speed : {"keys", "constant"}, optional
+        A path without times: keys evenly spaced in time, or constant speed (the default,
+        as ``animate`` always did). A path with times runs by its times.
+    easing : {"linear", "ease-in", "ease-out", "ease-in-out"}
+        Over the whole pass.
+    camera_path : int, optional
+        A curve the camera flies along (eye on it, looking along its tangent), on its
+        own times or this animation's duration.
+    rate : float
+        Samples per second of the rotation (and of a CSV/JSON table) in exports.
 
     Examples
     --------
     >>> Animation(shape="circle").duration
     4.0
+    >>> Animation(object={"curve": 1}).orientation
+    'rmf'
     """
 
     curve: int = 0
     duration: float = 4.0
     shape: str = "arrow"
     size: float = 16.0
+    object: dict[str, int] | None = None
+    origin: tuple[float, ...] | None = None
+    orientation: str = "rmf"
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    max_bank: float = 0.0
+    gravity: float = 9.81
+    speed: str | None = None
+    easing: str = "linear"
+    camera_path: int | None = None
+    rate: float = 30.0
 
 
 @dataclass
@@ -884,8 +941,12 @@ class Scene:
             "overlays": {f.name: value for f in fields(Overlays)
                          if (value := getattr(self.overlays, f.name)) is not None},
             "curves": [_curve_dict(spec, arrays) for spec in self.curves],
+            # NB: the animation fields added for moving objects only when set, so files
+            # without them stay as they were.
             "animation": {
                 f.name: _plain(getattr(self.animation, f.name)) for f in fields(Animation)
+                if f.name in _ANIMATION_ALWAYS
+                or getattr(self.animation, f.name) != getattr(_ANIMATION_DEFAULTS, f.name)
             },
         }
         if self.surfaces:  # NB: absent when empty, so files without surfaces stay as they were
@@ -1120,6 +1181,10 @@ def _version(data: dict[str, Any]) -> int:
     return version
 
 
+_ANIMATION_ALWAYS = ("curve", "duration", "shape", "size")
+_ANIMATION_DEFAULTS = Animation()
+
+
 def _plain(value: Any) -> Any:
     """numpy arrays, tuples and numpy scalars as JSON-ready Python values."""
     if isinstance(value, np.ndarray):
@@ -1216,7 +1281,7 @@ def _build(document: Any) -> Scene:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
                                    f"{most} for one scene", "scene_points")
     if "animation" in given:
-        scene.animation = Animation(**_schema.given(given["animation"]))
+        scene.animation = _animation(_schema.given(given["animation"]))
     if "surfaces" in given:
         scene.surfaces = _surfaces(given["surfaces"], scene)
     if scene.curves and scene.animation.curve >= len(scene.curves):
@@ -1224,7 +1289,41 @@ def _build(document: Any) -> Scene:
             "animation.curve",
             f"curve {scene.animation.curve} does not exist (the scene has {len(scene.curves)})",
         )
+    _animation_consistency(scene)
     return scene
+
+
+def _animation(given: dict[str, Any]) -> Animation:
+    if given.get("object") is not None:
+        chosen = _schema.given(given["object"])
+        if len(chosen) != 1:
+            raise _Problem("animation.object",
+                           'expected {"curve": index} or {"surface": index}, one of them')
+        given["object"] = chosen
+    for key in ("origin",):
+        if given.get(key) is not None:
+            given[key] = tuple(given[key])
+    return Animation(**given)
+
+
+def _animation_consistency(scene: Scene) -> None:
+    """Indices and timing of the animation against the scene's curves (and surfaces)."""
+    animation = scene.animation
+    moving = animation.object or {}
+    for kind, items in (("curve", scene.curves), ("surface", getattr(scene, "surfaces", []))):
+        if kind in moving and moving[kind] >= len(items):
+            raise _Problem(f"animation.object.{kind}",
+                           f"{kind} {moving[kind]} does not exist (the scene has "
+                           f"{len(items)} {kind}{'s' * (len(items) != 1)})")
+    if animation.camera_path is not None and animation.camera_path >= len(scene.curves):
+        raise _Problem("animation.camera_path",
+                       f"curve {animation.camera_path} does not exist (the scene has "
+                       f"{len(scene.curves)})")
+    if (scene.curves and animation.speed == "constant"
+            and scene.curves[animation.curve].times is not None):
+        raise _Problem("animation.speed",
+                       f'"constant" is for a path without times, and curves[{animation.curve}] '
+                       "has times (they say how fast it goes)")
 
 
 def _camera(camera: Camera) -> Camera:
@@ -1274,7 +1373,7 @@ def _curve(curve: Any, where: str) -> CurveSpec:
     rows = given.pop("points")
     dim = len(rows[0])
     _same_length(rows, f"{where}.points", dim)
-    for key in ("tension", "bias", "continuity"):
+    for key in ("tension", "bias", "continuity", "times", "ease_to", "ease_from"):
         if isinstance(given.get(key), np.ndarray):
             _finite(given[key], f"{where}.{key}")
     most = limit("points")
@@ -1296,7 +1395,8 @@ def _curve(curve: Any, where: str) -> CurveSpec:
                      **{k: v for k, v in given.items() if v is not None})
     _curve_consistency(spec, given, where)
     try:
-        spec.to_curve()
+        curve = spec.to_curve()
+        _timing_consistency(spec, curve)
     except (ValueError, ArithmeticError) as error:
         raise _Problem(*_place_kind_error(where, str(error))) from None
     return spec
@@ -1378,6 +1478,20 @@ def _place_surface_error(where: str, message: str) -> tuple[str, str]:
     if match and match.group(1) in SURFACE_FIELDS:
         return f"{where}.{match.group(1)}{match.group(2)}", match.group(3)
     return where, message
+
+
+def _timing_consistency(spec: CurveSpec, curve: splines.Curve) -> None:
+    """A path's times and per-key eases against its joints (ValueError naming the field)."""
+    from splines import timing
+
+    count = timing.joint_count(curve)
+    if spec.times is not None:
+        timing.check_times(spec.times, count)
+    for name in ("ease_to", "ease_from"):
+        value = getattr(spec, name)
+        if isinstance(value, np.ndarray) and value.shape != (count,):
+            raise ValueError(f"{name}: expected a number or {count} numbers (one per time of "
+                             f"the path: its segments + 1), got {value.size}")
 
 
 def _unicode(value: str, where: str) -> None:

@@ -72,8 +72,14 @@ MAX_WIDTH_PX = 1000.0
 CURVE_FIELDS = (
     "kind", "points", "closed", "ends", "start_tangent", "end_tangent", "tension", "bias",
     "continuity", "alpha", "tangents", "tangents_in", "tangents_out", "color", "width",
-    "name", "min_continuity",
+    "name", "min_continuity", "times", "ease_to", "ease_from",
 )  # fmt: skip
+#: ``animation.orientation``: how the moving object turns (``splines.orientation``; "none"
+#: keeps it unrotated).
+ORIENTATIONS = ("rmf", "frenet", "up", "none")
+#: ``animation.speed`` of a path without times; ``animation.easing`` of the whole pass.
+SPEEDS = ("keys", "constant")
+EASINGS = ("linear", "ease-in", "ease-out", "ease-in-out")
 
 #: Colour names accepted beside "#rrggbb" and "#rrggbbaa" (CSS values).
 COLOR_NAMES = {
@@ -251,13 +257,33 @@ class OverlaysFile(Struct, forbid_unknown_fields=True, kw_only=True):
     tubes: Maybe[bool] = UNSET
 
 
-class AnimationFile(Struct, forbid_unknown_fields=True, kw_only=True):
-    """``splineview animate``: a shape travelling one curve at constant speed."""
+Index = Annotated[int, Meta(ge=0, le=2**31)]
 
-    curve: Maybe[Annotated[int, Meta(ge=0, le=2**31)]] = UNSET
+
+class MovingObjectFile(Struct, forbid_unknown_fields=True, kw_only=True):
+    """The scene item that travels the path: ``{"curve": i}`` or ``{"surface": j}``."""
+
+    curve: Maybe[Index] = UNSET
+    surface: Maybe[Index] = UNSET
+
+
+class AnimationFile(Struct, forbid_unknown_fields=True, kw_only=True):
+    """``splineview animate``: an object (or a marker shape) travelling one curve."""
+
+    curve: Maybe[Index] = UNSET
     duration: Maybe[_number(gt=0.0)] = UNSET
     shape: Maybe[_choice(ANIMATION_SHAPES, "shape")] = UNSET
     size: Maybe[_number(gt=0.0)] = UNSET
+    object: Maybe[MovingObjectFile | None] = UNSET
+    origin: Maybe[Vector | None] = UNSET
+    orientation: Maybe[_choice(ORIENTATIONS, "orientation")] = UNSET
+    up: Maybe[Vector3] = UNSET
+    max_bank: Maybe[_number(ge=0.0, lt=90.0, expected="degrees in [0, 90)")] = UNSET
+    gravity: Maybe[_number(gt=0.0)] = UNSET
+    speed: Maybe[_choice(SPEEDS, "speed") | None] = UNSET
+    easing: Maybe[_choice(EASINGS, "easing")] = UNSET
+    camera_path: Maybe[Index | None] = UNSET
+    rate: Maybe[_number(gt=0.0, le=1000.0, expected="samples per second in (0, 1000]")] = UNSET
 
 
 #: Kinds a surface direction may take (registry field ``surface``), shading modes, and the
@@ -318,9 +344,11 @@ OverlaysFile.__name__ = "Overlays"
 AnimationFile.__name__ = "Animation"
 SurfaceFile.__name__ = "Surface"
 SurfaceSourceFile.__name__ = "SurfaceSource"
+MovingObjectFile.__name__ = "MovingObject"
 _OBJECT_WORDS: dict[str, str] = {"Camera": "camera", "Overlays": "overlays",
                                  "Animation": "animation", "Surface": "surface",
-                                 "SurfaceSource": "surface source"}  # fmt: skip
+                                 "SurfaceSource": "surface source",
+                                 "MovingObject": "moving object"}  # fmt: skip
 
 
 def _per_key(info: KindInfo, name: str) -> bool:
@@ -355,11 +383,22 @@ def _curve_field_types(info: KindInfo, max_rows: int) -> dict[str, Any]:
         "tangents_in": _rows("tangents", max_rows) | None,
         "tangents_out": _rows("tangents", max_rows) | None,
     }
+    ease = Union[  # noqa: UP007
+        _number(ge=0.0, le=1.0),
+        Annotated[list[_number(ge=0.0, le=1.0)],
+                  Meta(min_length=1, max_length=max_rows + 1,
+                       extra={"items": "values", "empty": "a number or a list of numbers"})],
+    ]
     common = {
         "color": Color,
         "width": _number(gt=0.0, le=MAX_WIDTH_PX, unit="pixels"),
         "name": Name,
         "min_continuity": _choice(CONTINUITY_ORDERS, "continuity order") | None,
+        # Seconds per joint of the path (segments + 1): checked against the curve in the model.
+        "times": Annotated[list[Finite], Meta(min_length=1, max_length=max_rows + 1,
+                                              extra={"items": "times"})] | None,
+        "ease_to": ease,
+        "ease_from": ease,
     }
     return {name: kind_fields.get(name) or common[name]
             for name in CURVE_FIELDS[2:]
@@ -672,7 +711,8 @@ def _unknown_field(declared: Any, value: Any, key: str) -> str:
                               or f"; {what} fields are {', '.join(allowed)}")
 
 
-_COMMON_ORDER = ("points", "color", "width", "name", "min_continuity")
+_COMMON_ORDER = ("points", "color", "width", "name", "min_continuity", "times", "ease_to",
+                 "ease_from")
 
 
 def _problem(declared: Any, value: Any, steps: list[str | int], walk: list[Any]) -> str:
