@@ -3,6 +3,7 @@
 #  - .venv with splineview and its test extra (pytest, scipy)
 #  - .venv-reference with the PyPI `splines` package (same import name as ours, so it lives
 #    in its own virtualenv; tests drive it in a subprocess)
+#  - .tools/gltf-validator, the Khronos glTF validator (npm), for the .glb tests
 #  - Xvfb and xdotool (apt-get) for the window tests, and a virtual display started here
 # Extra arguments go to pytest.
 set -euo pipefail
@@ -12,6 +13,8 @@ if [ ! -x .venv-reference/bin/python ]; then
     "${PYTHON:-python3}" -m venv .venv-reference
 fi
 .venv-reference/bin/python -m pip install --disable-pip-version-check -q "splines==0.3.3" numpy
+# The Khronos glTF validator (npm) for the tests of .glb files.
+bash scripts/setup_validator.sh
 
 need_apt=()
 command -v Xvfb >/dev/null || need_apt+=(xvfb)

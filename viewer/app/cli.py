@@ -6,6 +6,8 @@
     splineview render [SCENE] -o out.png --size 1024x768
     splineview export SCENE -o out.svg
     splineview animate SCENE -o out.gif --frames 60 --fps 30
+    splineview animate SCENE -o path.glb        (or .csv / .json: time, position, rotation)
+    splineview speed SCENE -o speed.png         the velocity graph of the animation
     splineview basis KIND [--tension T --bias B --continuity C] -o basis.png
     splineview compare SCENE [--kinds a,b,c | --tensions 0,0.5,1] -o compare.png
     splineview check SCENE
@@ -50,7 +52,7 @@ __all__ = ["main", "build_parser", "load_scene", "parse_size", "EXIT_USAGE"]
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_USAGE = 0, 1, 2
 
 #: The built-in commands (``viewer.app.commands_digitize`` adds its own where installed).
-COMMANDS = ("render", "export", "animate", "basis", "compare", "check")
+COMMANDS = ("render", "export", "animate", "speed", "basis", "compare", "check")
 DEFAULT_WINDOW_OUTPUT = "splineview-demo.png"
 
 
@@ -392,11 +394,16 @@ def _command_export(args: argparse.Namespace) -> int:
 
 def _command_animate(args: argparse.Namespace) -> int:
     from viewer.export.animate import animate
+    from viewer.export.gltf import ANIMATION_SUFFIXES, write_animation
     from viewer.scene.model import check_limit
 
     check_limit("frames", args.frames, f"--frames {args.frames}")
     output = _output(args, ".gif")
     scene = _scene(args)
+    if os.path.splitext(output)[1].lower() in ANIMATION_SUFFIXES:
+        # The animation itself for other tools (glTF 2.0, or a table), not pictures.
+        print(f"wrote {output} ({write_animation(scene, output)})")
+        return EXIT_OK
     positions = animate(scene, output, frames=args.frames, fps=args.fps, size=args.size,
                         progress=sys.stderr)
     print(f"wrote {output} ({len(positions)} frames at {args.fps:g} fps)")
@@ -407,6 +414,15 @@ _KIND_PARAMETERS = {
     "cardinal": ("tension",),
     "kochanek-bartels": ("tension", "bias", "continuity"),
 }
+
+
+def _command_speed(args: argparse.Namespace) -> int:
+    from viewer.export.plots import speed_plot
+
+    scene = _scene(args)
+    image = speed_plot(scene, args.size or (800, 400))
+    _save_image(image, _output(args, ".png", "-speed"))
+    return EXIT_OK
 
 
 def _command_basis(args: argparse.Namespace) -> int:
@@ -549,11 +565,18 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
 
     animate = commands.add_parser("animate", help="a marker travelling a curve: GIF or MP4")
     _add_scene(animate, optional=False)
-    animate.add_argument("-o", "--output", help=".gif, or .mp4 with imageio-ffmpeg installed")
+    animate.add_argument("-o", "--output", help=".gif, or .mp4 with imageio-ffmpeg installed; "
+                         ".glb (glTF 2.0), .csv or .json: the animation for other tools")
     animate.add_argument("--frames", type=_positive_int, default=60, help="default 60")
     animate.add_argument("--fps", type=_finite, default=30.0, help="default 30")
     animate.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
     animate.set_defaults(run=_command_animate)
+
+    speed = commands.add_parser("speed", help="the animation's velocity graph: speed over time")
+    _add_scene(speed, optional=False)
+    speed.add_argument("-o", "--output", help="image file (default SCENE-speed.png)")
+    speed.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x400)")
+    speed.set_defaults(run=_command_speed)
 
     basis = commands.add_parser("basis", help="plot a kind's four blending functions")
     basis.add_argument("kind", choices=_kinds(), metavar="KIND", help=", ".join(_kinds()))

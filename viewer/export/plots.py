@@ -31,7 +31,7 @@ import splines
 from viewer.scene import KINDS, Camera, CurveSpec, Overlays, Scene
 
 __all__ = ["FUNCTION_COLORS", "basis_plot", "basis_scene", "compare_image", "compare_variants",
-           "geometry_labels", "nice_ticks"]
+           "geometry_labels", "nice_ticks", "speed_plot", "speed_scene"]
 
 #: Colours of the four blending functions (matplotlib's first four).
 FUNCTION_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")
@@ -397,3 +397,119 @@ def compare_image(
         draw.rectangle([0, 0, panel_w - 1, panel_h - 1], outline="#cccccc")
         sheet.paste(panel, ((index % columns) * panel_w, (index // columns) * panel_h))
     return sheet
+
+
+# --------------------------------------------------------------------------- velocity graph
+
+#: The colour of the speed graph, and of the marks at the key times.
+SPEED_COLOR = "#1f77b4"
+_KEY_COLOR = "#ff7f0e"
+
+
+def _polyline(points: np.ndarray, color: str, width: float) -> CurveSpec:
+    """A polyline as one piecewise Bezier curve of straight segments (control points
+    evenly along each chord): the renderer draws exactly the polyline."""
+    a, b = points[:-1], points[1:]
+    thirds = np.linspace(0.0, 1.0, 4)[:3]
+    inner = a[:, None, :] + thirds[None, :, None] * (b - a)[:, None, :]
+    return CurveSpec("bezier", np.concatenate([inner.reshape(-1, 2), points[-1:]]),
+                     color=color, width=width)
+
+
+def speed_scene(scene: Scene, size: Sequence[int] = (800, 400), samples: int = 600
+                ) -> tuple[Scene, dict[str, Any]]:
+    """The synthetic 2D scene of :func:`speed_plot`, and where its labels go.
+
+    The speed ``|v(τ)|`` of the scene's animation path (``splines.timing.Motion``, scene
+    units per second) at ``samples`` evenly spaced seconds over the pass, as a polyline;
+    a mark at each key time (the joints of the path); grid and axes as in
+    :func:`basis_scene`.
+
+    Returns
+    -------
+    scene : Scene
+    labels : dict
+        ``"ticks_x"``, ``"ticks_y"`` ((value, pixel) pairs), ``"plot"`` (x0, y0, x1, y1),
+        ``"y_range"``, ``"times"`` (the sampled seconds), ``"speeds"``, ``"to_pixels"``
+        (seconds, speed → scene pixels).
+
+    Examples
+    --------
+    >>> graph, labels = speed_scene(Scene.demo())
+    >>> float(labels["speeds"].std() / labels["speeds"].mean()) < 1e-6   # constant speed
+    True
+    """
+    from viewer.export.animate import scene_motion
+
+    width, height = (int(v) for v in size)
+    if width < 300 or height < 200:
+        raise ValueError(f"size: a speed graph needs at least 300 × 200 pixels, got {size!r}")
+    motion = scene_motion(scene)
+    times = np.linspace(motion.start, motion.end, samples)
+    speeds = motion.speed(times)
+    ticks_y = nice_ticks(0.0, max(float(speeds.max()), 1e-12), count=6)
+    y_range = (float(ticks_y[0]), float(ticks_y[-1]))
+    (x0, y0, x1, y1), to_unit = _layout((width, height), y_range)
+
+    def to_pixels(seconds: np.ndarray, value: np.ndarray) -> np.ndarray:
+        return to_unit((np.asarray(seconds) - motion.start) / motion.duration, value)
+
+    ticks_x = nice_ticks(motion.start, motion.end, count=8)
+    ticks_x = ticks_x[(ticks_x >= motion.start - 1e-9) & (ticks_x <= motion.end + 1e-9)]
+    curves = []
+    for value in ticks_y:
+        y = to_pixels(motion.start, value)[1]
+        curves.append(_segment((x0, y), (x1, y), _GRID_COLOR, 1.0))
+    for seconds in ticks_x:
+        x = to_pixels(seconds, 0.0)[0]
+        curves.append(_segment((x, y0), (x, y1), _GRID_COLOR, 1.0))
+    curves.append(_segment((x0, y0), (x1, y0), _AXIS_COLOR, 1.5))
+    curves.append(_segment((x0, y0), (x0, y1), _AXIS_COLOR, 1.5))
+    for seconds in motion.times:
+        x = to_pixels(seconds, 0.0)[0]
+        curves.append(_segment((x, y0), (x, y0 + 10), _KEY_COLOR, 2.0))
+    curves.append(_polyline(to_pixels(times, speeds), SPEED_COLOR, 2.5))
+    graph = Scene(size=(width, height), background="#ffffff",
+                  camera=Camera(mode="2d", bounds=(0.0, 0.0, float(width), float(height))),
+                  overlays=Overlays(control_points=False, control_graph=False),
+                  curves=curves)
+    labels = {
+        "ticks_x": [(float(s), float(to_pixels(s, 0.0)[0])) for s in ticks_x],
+        "ticks_y": [(float(v), float(to_pixels(motion.start, v)[1])) for v in ticks_y],
+        "plot": (x0, y0, x1, y1), "y_range": y_range, "times": times, "speeds": speeds,
+        "to_pixels": to_pixels,
+    }
+    return graph, labels
+
+
+def speed_plot(scene: Scene, size: Sequence[int] = (800, 400)) -> Image.Image:
+    """The velocity graph of the scene's animation: speed over time, as an RGB image.
+
+    Marks on the time axis show the key times. Drawn like :func:`basis_plot`: lines by
+    :func:`viewer.gl.renderer.render`, text by Pillow.
+
+    Examples
+    --------
+    >>> speed_plot(Scene.demo()).size                          # doctest: +SKIP
+    (800, 400)
+    """
+    from viewer.gl.renderer import render
+
+    graph, labels = speed_scene(scene, size)
+    image = render(graph)
+    height = image.height
+    draw = ImageDraw.Draw(image)
+    small, normal = _font(13), _font(16)
+    x0, y0, x1, y1 = labels["plot"]
+    for seconds, x in labels["ticks_x"]:
+        draw.text((x, height - y0 + 10), f"{seconds:g}", fill=_AXIS_COLOR, font=small,
+                  anchor="mt")
+    for value, y in labels["ticks_y"]:
+        draw.text((x0 - 10, height - y), f"{value:g}", fill=_AXIS_COLOR, font=small,
+                  anchor="rm")
+    draw.text(((x0 + x1) / 2, height - y0 + 30), "time (s)", fill=_AXIS_COLOR, font=normal,
+              anchor="mt")
+    _vertical_text(image, (18, height - (y0 + y1) / 2), "speed (units/s)", normal)
+    title = f"speed along curves[{scene.animation.curve}]"
+    draw.text(((x0 + x1) / 2, 12), title, fill="#000000", font=normal, anchor="mt")
+    return image
