@@ -366,6 +366,9 @@ class Panel:
         self._track("animation:phase")
         if changed:
             editor.set_phase(phase)
+        time_text = editor.animation_time()     # the current time on the path (issue 21)
+        if time_text is not None:
+            imgui.text(time_text)
 
     def _sketch(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Sketch###sketch"):

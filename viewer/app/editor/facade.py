@@ -398,8 +398,23 @@ class Editor:
         self.view_changed = True
 
     def tick(self, seconds: float) -> None:
-        """Advance the animation by ``seconds`` of wall time."""
-        self.animation.tick(seconds, self.scene.animation.duration)
+        """Advance the animation by ``seconds`` of wall time (one lap: the active curve's
+        pass, its times or ``animation.duration``)."""
+        index = self.active_curve
+        duration = (self.scene.animation.duration if index is None
+                    else self.animation.duration(index))
+        self.animation.tick(seconds, duration)
+
+    def animation_time(self) -> str | None:
+        """The marker's current time on the active curve, ``"1.25 s / 4.00 s"`` (None
+        without an active curve)."""
+        index = self.active_curve
+        return None if index is None else self.animation.time_text(index)
+
+    def scrub(self, seconds: float) -> None:
+        """Move the marker to ``seconds`` on the active curve's pass."""
+        if self.active_curve is not None:
+            self.animation.scrub(self.active_curve, seconds)
 
     def key(self, name: str, mods: int = 0) -> None:
         """A key was pressed: ``name`` is a lowercase letter or digit, or one of ``tab``,
@@ -1194,9 +1209,9 @@ class Editor:
     def marker(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(position, tangent, normal) of the animation marker on the active curve.
 
-        The marker moves at constant speed: ``phase`` in [0, 1) maps to the arc-length
-        parameters of the curve (``curve.arc_length_parameters``), and its orientation is
-        the rotation-minimizing frame there (``curve.frames``). Each is (3,).
+        The marker runs the scene's animation timing (:mod:`splines.timing`: the curve's
+        times, or constant speed by default) at ``phase`` of the pass, turned by
+        ``animation.orientation`` (:mod:`splines.orientation`). Each is (3,).
         """
         index = self.active_curve
         if index is None or not self.animation.visible:

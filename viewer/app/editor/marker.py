@@ -1,8 +1,12 @@
-"""The animation marker: an arrow that travels the active curve at constant speed.
+"""The animation marker: play, pause, scrub, and where the marker is at the current time.
 
-``phase`` in [0, 1) maps to the curve's arc-length parameters
-(``curve.arc_length_parameters``); the arrow's orientation is the rotation-minimizing frame
-there (``curve.frames``). Both are tabulated once per version of the curve.
+The marker runs the scene's animation timing (:func:`viewer.export.animate.scene_motion`:
+the path's ``times`` and per-key eases, or ``animation.duration`` at constant speed by
+default, with ``animation.easing``) and turns with ``animation.orientation``, exactly as
+``splineview animate`` does. ``phase`` in [0, 1) is the fraction of the pass played;
+:meth:`AnimationMarker.time` the current time in seconds, which the panel shows and its
+timeline scrubs (:meth:`AnimationMarker.scrub`). The motion of a curve is built once per
+version of the curve and of the animation settings.
 """
 
 from __future__ import annotations
@@ -10,7 +14,6 @@ from __future__ import annotations
 import numpy as np
 
 from .cache import CurveCache
-from .constants import ANIMATION_SAMPLES
 from .viewport import pad3
 
 __all__ = ["AnimationMarker"]
@@ -29,6 +32,8 @@ class AnimationMarker:
     0.25
     >>> [v.shape for v in marker.frame(0)]
     [(3,), (3,), (3,)]
+    >>> marker.scrub(0, 3.0); marker.phase, marker.time(0), marker.time_text(0)
+    (0.75, 3.0, '3.00 s / 4.00 s')
     """
 
     def __init__(self, cache: CurveCache) -> None:
@@ -55,24 +60,57 @@ class AnimationMarker:
             duration = max(float(duration), 1e-6)
             self.phase = (self.phase + seconds * self.speed / duration) % 1.0
 
-    def _table(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        curve = self.cache.curve(index)
-        stops = curve.arc_length_parameters(ANIMATION_SAMPLES)
-        tangents, normals, _ = curve.frames(stops)
-        return stops, tangents, normals
+    def motion(self, index: int):
+        """The :class:`splines.timing.Motion` of curve ``index`` as the scene animates it.
+
+        A curve whose ``times`` no longer fit its keys (a key was added or removed in the
+        editor) runs at constant speed over ``animation.duration`` until they are fixed.
+        """
+        from splines.timing import Motion
+        from viewer.export.animate import scene_motion
+
+        scene = self.cache.scene
+        settings = scene.animation
+
+        def build():
+            try:
+                return scene_motion(scene, index)
+            except ValueError:
+                return Motion(self.cache.curve(index), duration=settings.duration,
+                              speed="constant")
+
+        key = f"motion:{settings.duration!r}:{settings.speed}:{settings.easing}"
+        return self.cache.memo(index, key, build)
+
+    def duration(self, index: int) -> float:
+        """Seconds of one pass along curve ``index`` (its times, or the scene's duration)."""
+        return self.motion(index).duration
+
+    def time(self, index: int) -> float:
+        """The current time on curve ``index``, seconds (its ``times[0]`` at phase 0)."""
+        motion = self.motion(index)
+        return motion.start + self.phase * motion.duration
+
+    def scrub(self, index: int, seconds: float) -> None:
+        """Go to ``seconds`` on curve ``index`` (clamped to its pass); shows the marker."""
+        motion = self.motion(index)
+        fraction = (float(seconds) - motion.start) / motion.duration
+        self.phase = float(np.clip(fraction, 0.0, 1.0)) % 1.0 if fraction < 1.0 else 0.999999
+        self.visible = True
+
+    def time_text(self, index: int) -> str:
+        """The current time as the panel shows it: ``"1.25 s / 4.00 s"``."""
+        motion = self.motion(index)
+        return f"{self.time(index):.2f} s / {motion.end:.2f} s"
 
     def frame(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position, tangent, normal) of the marker on curve ``index``, each (3,)."""
-        curve = self.cache.curve(index)
-        stops, tangents, normals = self.cache.memo(index, "marker", lambda: self._table(index))
-        where = self.phase * (len(stops) - 1)
-        low = min(int(where), len(stops) - 2)
-        fraction = where - low
-        t = (1 - fraction) * stops[low] + fraction * stops[low + 1]
-        position = pad3(curve.evaluate(np.array([t])))[0]
-        # Between two stops the frame is blended and made orthonormal again.
-        tangent = (1 - fraction) * tangents[low] + fraction * tangents[low + 1]
-        tangent /= np.linalg.norm(tangent)
-        normal = (1 - fraction) * normals[low] + fraction * normals[low + 1]
-        normal -= (normal @ tangent) * tangent
-        return position, tangent, normal / np.linalg.norm(normal)
+        from splines.orientation import orientation
+
+        motion = self.motion(index)
+        t, _ = motion.parameter(self.time(index))
+        position = pad3(motion.path.evaluate(t))[0]
+        settings = self.cache.scene.animation
+        mode = "rmf" if settings.orientation == "none" else settings.orientation
+        rotation = orientation(motion.path, t, mode, up=settings.up)[0]
+        return position, rotation[:, 0], rotation[:, 1]

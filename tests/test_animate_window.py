@@ -1,0 +1,59 @@
+"""The window's animation (editor level, no GL): the marker runs the path's key times — one
+lap is the times' span, it passes each key at its time, the timeline scrubs to a time and
+the panel's time text says it — and falls back to constant speed when an edit leaves the
+times not fitting the keys."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from viewer.app.editor import Editor
+from viewer.scene import Animation, Camera, CurveSpec, Scene
+
+KEYS = np.array([[100.0, 100.0], [300.0, 400.0], [500.0, 150.0], [700.0, 350.0]])
+TIMES = [1.0, 2.0, 2.5, 5.0]
+
+
+def timed_editor() -> Editor:
+    scene = Scene(camera=Camera(mode="2d", bounds=(0, 0, 800, 600)),
+                  curves=[CurveSpec("catmull-rom", KEYS, times=TIMES)],
+                  animation=Animation(duration=10.0))
+    return Editor(scene)
+
+
+def test_marker_passes_each_key_at_its_time():
+    editor = timed_editor()
+    assert editor.active_curve == 0
+    for seconds, key in zip(TIMES[:-1], KEYS[:-1], strict=True):
+        editor.scrub(seconds)
+        np.testing.assert_allclose(editor.marker()[0][:2], key, atol=1e-9)
+        assert editor.animation_time() == f"{seconds:.2f} s / 5.00 s"
+    # Between keys: where DESIGN.md's velocity and the Hermite form put it (the PyPI-free
+    # check: the velocity at key 1 is (P2 − P0) / (t2 − t0)).
+    editor.scrub(2.0)
+    h = 1e-6
+    before = editor.marker()[0][:2]
+    editor.scrub(2.0 + h)
+    velocity = (editor.marker()[0][:2] - before) / h
+    np.testing.assert_allclose(velocity, (KEYS[2] - KEYS[0]) / (2.5 - 1.0), rtol=1e-4)
+
+
+def test_one_lap_is_the_span_of_the_times():
+    editor = timed_editor()
+    editor.key("space")                              # play
+    editor.tick(2.0)                                 # 2 s of the 4 s span
+    assert editor.phase == pytest.approx(0.5)
+    assert editor.animation_time() == "3.00 s / 5.00 s"
+    editor.tick(2.0)
+    assert editor.phase == pytest.approx(0.0)        # looped
+
+
+def test_times_that_no_longer_fit_fall_back_to_constant_speed():
+    editor = timed_editor()
+    spec = editor.scene.curves[0]
+    spec.points = np.vstack([spec.points, [[750.0, 100.0]]])  # a key added, times not
+    editor.cache.set(0, spec.to_curve())
+    editor.scrub(2.5)
+    assert editor.animation_time() == "2.50 s / 10.00 s"     # animation.duration, from 0
+    assert editor.marker() is not None
