@@ -206,8 +206,8 @@ def scene_at(scene: Any, pose_index: int, posed: Poses, origin: np.ndarray | Non
     changes: dict[str, Any] = {}
     if kind == "curve":
         spec = scene.curves[index]
-        three_d = scene.camera.mode == "3d" or scene.curves[scene.animation.curve].points.shape[1] == 3
-        dim = 3 if three_d else spec.points.shape[1]
+        path_dim = scene.curves[scene.animation.curve].points.shape[1]
+        dim = 3 if scene.camera.mode == "3d" or path_dim == 3 else spec.points.shape[1]
         curves = list(scene.curves)
         curves[index] = _placed_curve(spec, origin, position, rotation, dim)
         changes["curves"] = curves
