@@ -225,9 +225,9 @@ def _placed_surface(spec: Any, scene: Any, origin: np.ndarray, position: np.ndar
     """A surface spec placed rigidly: its Bezier patches moved (weights unchanged)."""
     patches, weights = spec.bezier_patches(scene)
     moved = place(np.asarray(patches, dtype=np.float64), origin, position, rotation)
-    return replace(spec, kind="bezier", patches=moved, weights=weights,
-                   **({"net": None} if hasattr(spec, "net") else {}),
-                   **({"source": None} if hasattr(spec, "source") else {}))
+    # NB: as a patch set (kind "bezier", no net, no source): the moved form of any surface.
+    return replace(spec, kind="bezier", patches=moved, weights=weights, net=None,
+                   source=None, closed=(False, False))
 
 
 def camera_at(scene: Any, time: float) -> Any:
