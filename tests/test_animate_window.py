@@ -57,3 +57,26 @@ def test_times_that_no_longer_fit_fall_back_to_constant_speed():
     editor.scrub(2.5)
     assert editor.animation_time() == "2.50 s / 10.00 s"     # animation.duration, from 0
     assert editor.marker() is not None
+
+
+def test_panel_plays_scrubs_and_shows_the_time():
+    pytest.importorskip("viewer.app.imgui_backend")
+    from tests.test_editor_panel_imgui import HeadlessPanel
+
+    editor = timed_editor()
+    ui = HeadlessPanel(editor)
+    try:
+        ui.click("header:animation")
+        assert "animation:time" in ui.panel.widgets
+        ui.click("animation:play")
+        assert editor.playing
+        ui.click("animation:play")
+        assert not editor.playing
+        ui.click("animation:phase")              # somewhere on the timeline
+        assert 0.05 < editor.phase < 0.95
+        seconds = float(editor.animation_time().split()[0])
+        assert seconds == pytest.approx(1.0 + editor.phase * 4.0, abs=0.006)
+        np.testing.assert_allclose(editor.marker()[0][:2],
+                                   editor.animation.motion(0).position(seconds)[0], atol=2.0)
+    finally:
+        ui.close()

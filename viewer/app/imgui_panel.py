@@ -369,6 +369,7 @@ class Panel:
         time_text = editor.animation_time()     # the current time on the path (issue 21)
         if time_text is not None:
             imgui.text(time_text)
+            self._track("animation:time")
 
     def _sketch(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Sketch###sketch"):
