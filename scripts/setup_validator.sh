@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Installs the Khronos glTF validator (npm package gltf-validator) into .tools/gltf-validator,
+# Installs the Khronos glTF validator (npm package gltf-validator) into .tools/gltf-validator
+# (or the folder SPLINEVIEW_GLTF_VALIDATOR names),
 # for the tests that check our .glb files (animations, meshes). Idempotent: does nothing
 # when it is there. scripts/test.sh calls it; so can anyone who wants the validator alone.
 # Prints nothing unless it fails; without node/npm it says so and exits 0 (the tests that
 # need the validator then skip locally and fail in CI, see tests/conftest.py `require`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-prefix=.tools/gltf-validator
+prefix=${SPLINEVIEW_GLTF_VALIDATOR:-.tools/gltf-validator}
 if [ -f "$prefix/node_modules/gltf-validator/package.json" ]; then
     exit 0
 fi

@@ -4,8 +4,9 @@
 "use strict";
 const fs = require("fs");
 const path = require("path");
-const validator = require(path.join(__dirname, "..", ".tools", "gltf-validator", "node_modules",
-                                    "gltf-validator"));
+const folder = process.env.SPLINEVIEW_GLTF_VALIDATOR
+    || path.join(__dirname, "..", ".tools", "gltf-validator");
+const validator = require(path.join(path.resolve(folder), "node_modules", "gltf-validator"));
 const file = process.argv[2];
 validator.validateBytes(new Uint8Array(fs.readFileSync(file)), {
     uri: path.basename(file),

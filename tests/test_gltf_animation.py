@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
 from pathlib import Path
 
@@ -20,7 +21,8 @@ from viewer.scene import Animation, Camera, CurveSpec, Scene
 
 pygltflib = pytest.importorskip("pygltflib")
 
-VALIDATOR = ROOT / ".tools" / "gltf-validator" / "node_modules" / "gltf-validator"
+VALIDATOR = Path(os.environ.get("SPLINEVIEW_GLTF_VALIDATOR")
+                 or ROOT / ".tools" / "gltf-validator") / "node_modules" / "gltf-validator"
 COMPONENTS = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
 
 
@@ -158,3 +160,52 @@ def test_unknown_suffix_and_unwritable_folder(tmp_path):
     with pytest.raises(OSError):
         write_animation(path_scene(), tmp_path / "missing" / "p.glb")
     assert not any((tmp_path).iterdir())       # nothing half-written left behind
+
+
+def surface_scene():
+    from viewer import scene as scene_module
+
+    if not hasattr(scene_module, "SurfaceSpec"):
+        pytest.skip("this checkout's scenes have no surfaces yet")
+    net = np.stack(np.meshgrid(np.linspace(-0.3, 0.3, 4), np.linspace(-0.2, 0.2, 4),
+                               indexing="ij"), axis=-1)
+    net = np.concatenate([net, 0.1 * (net[..., :1] ** 2)], axis=-1)
+    scene = path_scene()
+    scene.curves = scene.curves[:1]
+    scene.surfaces = [scene_module.SurfaceSpec(kind="bezier", net=net)]
+    scene.animation.object = {"surface": 0}
+    return scene
+
+
+def test_a_moving_surface_is_a_mesh_around_its_origin(tmp_path):
+    scene = surface_scene()
+    write_animation(scene, tmp_path / "s.glb")
+    gltf, blob = load(tmp_path / "s.glb")
+    primitive = gltf.meshes[gltf.nodes[0].mesh].primitives[0]
+    assert primitive.mode == 4          # TRIANGLES
+    points = read_accessor(gltf, blob, primitive.attributes.POSITION)
+    normals = read_accessor(gltf, blob, primitive.attributes.NORMAL)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-6)
+    surface = scene.surfaces[0].to_surfaces(scene)[0]
+    expected = surface.sample(per_patch=16).reshape(-1, 3)
+    box_centre = (surface.net.reshape(-1, 3).min(axis=0) + surface.net.reshape(-1, 3).max(
+        axis=0)) / 2
+    np.testing.assert_allclose(points, expected - box_centre, atol=1e-6)
+    if VALIDATOR.exists():
+        completed = subprocess.run(["node", str(ROOT / "scripts" / "validate_gltf.js"),
+                                    str(tmp_path / "s.glb")], capture_output=True, text=True,
+                                   check=True)
+        assert json.loads(completed.stdout)["issues"]["numErrors"] == 0
+
+
+def test_a_moving_surface_is_placed_rigidly(tmp_path):
+    from viewer.export.animate import object_origin, scene_at
+
+    scene = surface_scene()
+    posed = poses(scene, [0.0, 1.7])
+    origin = object_origin(scene)
+    patches, _ = scene.surfaces[0].bezier_patches(scene)
+    for index in range(2):
+        moved, _ = scene_at(scene, index, posed).surfaces[0].bezier_patches(scene)
+        np.testing.assert_allclose(moved, (patches - origin) @ posed.rotations[index].T
+                                   + posed.positions[index], atol=1e-12)
