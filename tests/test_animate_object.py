@@ -14,7 +14,7 @@ from PIL import Image
 
 from viewer.camera import project_to_pixels, view_projection
 from viewer.export.animate import animate, camera_at, poses, scene_at, scene_motion
-from viewer.scene import Animation, Camera, CurveSpec, Overlays, Scene
+from viewer.scene import Animation, Camera, CurveSpec, Overlays, Scene, SceneError
 
 PLAIN = Overlays(control_points=False, control_graph=False, grid=False, axes=False,
                  halo=False, depth_fade=False)
@@ -153,3 +153,38 @@ def test_unknown_moving_object_is_named():
     scene = replace(scene, animation=Animation(object={"curve": 5}))
     with pytest.raises(ValueError, match="animation.object.curve: 5 does not exist"):
         scene_at(scene, 0, poses(scene, [0.0]))
+
+
+PATH_2D = '{"kind": "catmull-rom", "points": [[0, 0], [1, 1], [2, 0], [3, 1]]'
+
+
+@pytest.mark.parametrize("curve, animation, message", [
+    (', "times": [0, 1, 1, 2]}', "{}",
+     r"s.json: curves\[0\].times\[2\]: expected more than times\[1\] = 1.0, got 1.0"),
+    (', "times": [0, 1, 2]}', "{}", r"curves\[0\].times: expected 4 times"),
+    (', "ease_to": [0, 1.5, 0, 0]}', "{}", r"curves\[0\].ease_to\[1\]: expected a number in"),
+    (', "ease_from": [0, 0.5]}', "{}", r"curves\[0\].ease_from: expected a number or 4 numbers"),
+    (', "times": [0, 1, 2, 3]}', '{"speed": "constant"}', r"animation.speed: \"constant\""),
+    ("}", '{"object": {"curve": 2}}', r"animation.object.curve: curve 2 does not exist"),
+    ("}", '{"object": {"surface": 0}}', r"animation.object.surface: surface 0 does not exist"),
+    ("}", '{"object": {"curve": 0, "surface": 0}}', r"animation.object: expected \{\"curve\""),
+    ("}", '{"camera_path": 3}', r"animation.camera_path: curve 3 does not exist"),
+    ("}", '{"orientation": "up", "up": [0, 0, 0]}', r"animation.up: expected a direction"),
+    ("}", '{"easing": "bounce"}', r"animation.easing: unknown easing 'bounce'"),
+    ("}", '{"max_bank": 95}', r"animation.max_bank: expected degrees in \[0, 90\)"),
+])
+def test_scene_file_errors_name_the_place(curve, animation, message):
+    text = f'{{"version": 1, "curves": [{PATH_2D}{curve}], "animation": {animation}}}'
+    with pytest.raises(SceneError, match=message):
+        Scene.loads(text, "s.json")
+
+
+def test_animation_fields_round_trip_and_stay_out_of_plain_files():
+    plain = Scene.loads(f'{{"version": 1, "curves": [{PATH_2D}}}]}}')
+    assert set(plain.to_dict()["animation"]) == {"curve", "duration", "shape", "size"}
+    text = (f'{{"version": 1, "curves": [{PATH_2D}, "times": [0, 0.5, 2, 3], "ease_to": 0.5}}],'
+            ' "animation": {"object": {"curve": 0}, "origin": [1, 0.5], "orientation": "frenet",'
+            ' "easing": "ease-out", "rate": 12.5, "camera_path": 0}}')
+    scene = Scene.loads(text)
+    assert Scene.loads(scene.dumps()) == scene
+    assert scene.animation.origin == (1.0, 0.5) and scene.curves[0].ease_to == 0.5

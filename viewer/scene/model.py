@@ -1315,6 +1315,8 @@ def _animation_consistency(scene: Scene) -> None:
             raise _Problem(f"animation.object.{kind}",
                            f"{kind} {moving[kind]} does not exist (the scene has "
                            f"{len(items)} {kind}{'s' * (len(items) != 1)})")
+    if animation.orientation == "up" and not any(animation.up):
+        raise _Problem("animation.up", "expected a direction, got [0, 0, 0]")
     if animation.camera_path is not None and animation.camera_path >= len(scene.curves):
         raise _Problem("animation.camera_path",
                        f"curve {animation.camera_path} does not exist (the scene has "
