@@ -188,3 +188,24 @@ def test_animation_fields_round_trip_and_stay_out_of_plain_files():
     scene = Scene.loads(text)
     assert Scene.loads(scene.dumps()) == scene
     assert scene.animation.origin == (1.0, 0.5) and scene.curves[0].ease_to == 0.5
+
+
+def test_marker_seen_from_the_flying_camera(tmp_path):
+    path = CurveSpec("catmull-rom", [[-1, 0, 0], [0, 0.5, 0], [1, 0, 0]], color="#d0d0d0")
+    # The camera flies toward the path, looking down −z at it.
+    flight = CurveSpec("catmull-rom", [[0.3, 1, 8], [0, 1, 6], [-0.3, 1, 4]], color="#d0d0d0")
+    scene = Scene(size=(200, 150), camera=Camera(mode="3d", eye=(0, 1, 6), target=(0, 0, 0)),
+                  overlays=PLAIN, curves=[path, flight],
+                  animation=Animation(curve=0, camera_path=1, shape="circle", size=12.0,
+                                      speed="keys"))
+    animate(scene, tmp_path / "f.gif", frames=3, fps=3, progress=None)
+    motion = scene_motion(scene)
+    for time, image in zip(motion.frame_times(3), gif_frames(tmp_path / "f.gif"), strict=True):
+        camera = camera_at(scene, float(time))
+        where, _ = project_to_pixels(motion.position(time), view_projection(camera, scene.size),
+                                     scene.size)
+        dark = image.max(axis=2) < 80                   # the marker's dark fill
+        ys, xs = np.nonzero(dark)
+        assert len(xs) > 20
+        found = np.array([xs.mean() + 0.5, ys.mean() + 0.5])
+        assert np.hypot(*(found - [where[0, 0], scene.size[1] - where[0, 1]])) < 2.0

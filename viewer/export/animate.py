@@ -462,6 +462,26 @@ def write_frames(frames: list[Image.Image], path: str, fps: float) -> None:
     raise ValueError(f"{path}: expected a .gif or .mp4 file name")
 
 
+def _followed_frame(scene: Any, posed: Poses, index: int, size: tuple[int, int]
+                    ) -> tuple[Image.Image, np.ndarray, float]:
+    """The picture from the flying camera at pose ``index``, and the marker's centre and
+    angle in it."""
+    from viewer.gl.renderer import render
+
+    view = replace(scene, camera=camera_at(scene, float(posed.times[index])))
+    dim = scene.curves[scene.animation.curve].points.shape[1]
+    # NB: the step along the tangent that gives the on-screen direction is scaled by the
+    # whole path's extent, as for a fixed camera.
+    extent = float(np.ptp(posed.positions, axis=0).max()) or 1.0
+    here = posed.positions[index : index + 1, :dim]
+    ahead = here + 1e-4 * extent * posed.rotations[index : index + 1, :dim, 0]
+    pixels, _ = project_to_pixels(np.vstack([here, ahead]), view_projection(view.camera, size),
+                                  size)
+    step = pixels[1] - pixels[0]
+    centre = np.array([pixels[0, 0], size[1] - pixels[0, 1]])
+    return render(view, size), centre, float(np.arctan2(step[1], step[0]))
+
+
 def animate(
     scene: Any,
     path: str | os.PathLike[str],
@@ -539,15 +559,14 @@ def animate(
             bar.advance()
     else:
         following = scene.animation.camera_path is not None
-        base = None if following else render(scene, image_size)
+        tangents = posed.rotations[:, :, 0]
+        if not following:   # one picture of the scene, the marker drawn on copies of it
+            base = render(scene, image_size)
+            centres, angles = marker_pixels(scene, positions, tangents, image_size)
         for index in range(len(positions)):
-            view = scene
-            if following:
-                view = replace(scene, camera=camera_at(scene, float(posed.times[index])))
-            centre, angle = marker_pixels(view, positions[index : index + 1],
-                                          posed.rotations[index : index + 1, :, 0], image_size)
-            frame = render(view, image_size) if following else base
-            images.append(draw_marker(frame, centre[0], float(angle[0]), scene.animation.shape,
+            frame, centre, angle = (base, centres[index], angles[index]) if not following \
+                else _followed_frame(scene, posed, index, image_size)
+            images.append(draw_marker(frame, centre, float(angle), scene.animation.shape,
                                       float(scene.animation.size), MARKER_FILL))
             bar.advance()
     write_frames(images, target, fps)
