@@ -10,7 +10,7 @@ where the object's own axes go: **x forward** (the unit tangent), **y** the fram
   closed path the frame carried once around comes back turned by the path's holonomy
   angle φ about the tangent; :func:`orientation` takes ``−φ · s / L`` out of the frame at
   arc length ``s`` (of ``L``), so the loop closes without a jump and the twist is spread
-  evenly along it (Wang et al. 2008, §6).
+  evenly along it.
 - ``"frenet"``: the principal normal ``N = P''⊥ / |P''⊥|`` (toward the centre of curvature).
   It flips at inflections, where it is undefined; there (curvature below 1e-9 of the
   path's scale) the rotation-minimizing normal stands in.

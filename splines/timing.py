@@ -5,7 +5,7 @@ The joints of a curve (where its segments meet, ends included: ``segments + 1`` 
 the last of a closed curve being the first again) get times ``τ_0 < τ_1 < … < τ_S``;
 segment k runs from ``τ_k`` to ``τ_{k+1}``, ``Δ_k = τ_{k+1} − τ_k`` long.
 
-**Tangents adjusted to the intervals** (Kochanek & Bartels 1984, section 6): a segment's
+**Tangents adjusted to the intervals** (Kochanek & Bartels 1984): a segment's
 Hermite form has tangents ``D`` per unit of its own parameter; run in ``Δ_k`` seconds its
 velocity is ``D / Δ_k``, so unequal intervals would make the speed jump at every key. As
 KB do, the tangent leaving key k (segment k) is scaled by ``2Δ_k / (Δ_{k−1} + Δ_k)`` and
@@ -20,7 +20,7 @@ out-tangent), which is glTF 2.0's ``CUBICSPLINE`` sampler exactly — and
 :func:`timed_curve` the same path as a :class:`splines.HermiteSpline` in ``t``.
 
 **Easing** maps time to progress within an interval by constant acceleration (Parent,
-*Computer Animation*, 3rd ed., §3.2.3): the speed ramps up linearly over the first
+*Computer Animation*, 3rd ed., §3.2): the speed ramps up linearly over the first
 fraction ``a`` of the interval, stays constant, and ramps down over the last ``b``;
 :func:`ease` is that map. Per key, ``ease_from[k]`` is the ``a`` of the segment leaving key
 k and ``ease_to[k]`` the ``b`` of the segment arriving at it (3ds Max's TCB "ease from" and
@@ -126,7 +126,7 @@ def ease(u: ArrayLike, a: ArrayLike = 0.0, b: ArrayLike = 0.0) -> tuple[np.ndarr
     """Progress ``w(u)`` and its derivative ``w'(u)`` of constant-acceleration easing.
 
     The speed ``w'`` rises linearly from 0 over ``[0, a]``, is ``v = 2 / (2 − a − b)`` over
-    ``[a, 1 − b]`` and falls linearly to 0 over ``[1 − b, 1]`` (Parent §3.2.3); ``w(0) = 0``,
+    ``[a, 1 − b]`` and falls linearly to 0 over ``[1 − b, 1]`` (Parent §3.2); ``w(0) = 0``,
     ``w(1) = 1``. ``a = b = 0`` is the identity. Where ``a + b > 1`` both are scaled down
     to sum to 1.
 
