@@ -16,4 +16,7 @@ if ! command -v npm >/dev/null; then
     exit 0
 fi
 mkdir -p "$prefix"
-npm install --prefix "$prefix" --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 >/dev/null
+[ -f "$prefix/package.json" ] || echo '{"private": true}' > "$prefix/package.json"
+# NB: not fatal: the tests that need the validator say what is missing (and fail in CI).
+(cd "$prefix" && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 \
+    >/dev/null) || echo "scripts/setup_validator.sh: could not install gltf-validator" >&2

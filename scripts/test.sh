@@ -3,7 +3,6 @@
 #  - .venv with splineview and its test extra (pytest, scipy)
 #  - .venv-reference with the PyPI `splines` package (same import name as ours, so it lives
 #    in its own virtualenv; tests drive it in a subprocess)
-#  - .tools/gltf-validator, the Khronos glTF validator (npm), for the .glb tests
 #  - Xvfb and xdotool (apt-get) for the window tests, and a virtual display started here
 # Extra arguments go to pytest.
 set -euo pipefail
@@ -13,8 +12,6 @@ if [ ! -x .venv-reference/bin/python ]; then
     "${PYTHON:-python3}" -m venv .venv-reference
 fi
 .venv-reference/bin/python -m pip install --disable-pip-version-check -q "splines==0.3.3" numpy
-# The Khronos glTF validator (npm) for the tests of .glb files.
-bash scripts/setup_validator.sh
 
 need_apt=()
 command -v Xvfb >/dev/null || need_apt+=(xvfb)
@@ -29,15 +26,10 @@ if [ ${#need_apt[@]} -gt 0 ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
 
-# The Khronos glTF validator (npm package gltf-validator), for tests/test_mesh_export.py;
-# tests find it under .tools/gltf-validator (SPLINEVIEW_GLTF_VALIDATOR names another folder).
-validator=.tools/gltf-validator
-if [ ! -d "$validator/node_modules/gltf-validator" ] && command -v npm >/dev/null; then
-    mkdir -p "$validator"
-    [ -f "$validator/package.json" ] || echo '{"private": true}' > "$validator/package.json"
-    (cd "$validator" && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10) \
-        || echo "scripts/test.sh: could not install gltf-validator" >&2
-fi
+# The Khronos glTF validator (npm package gltf-validator), for tests/test_mesh_export.py and
+# tests/test_gltf_animation.py; tests find it under .tools/gltf-validator
+# (SPLINEVIEW_GLTF_VALIDATOR names another folder). scripts/setup_validator.sh installs it.
+bash scripts/setup_validator.sh
 
 # A private virtual display for the window tests; stopped when this script exits. Xvfb
 # picks a free display number itself (-displayfd), so a stale lock or a display left by
