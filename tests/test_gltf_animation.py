@@ -167,9 +167,9 @@ def surface_scene():
 
     if not hasattr(scene_module, "SurfaceSpec"):
         pytest.skip("this checkout's scenes have no surfaces yet")
-    net = np.stack(np.meshgrid(np.linspace(-0.3, 0.3, 4), np.linspace(-0.2, 0.2, 4),
-                               indexing="ij"), axis=-1)
-    net = np.concatenate([net, 0.1 * (net[..., :1] ** 2)], axis=-1)
+    # A Bezier net of evenly spaced points of the plane z = 0.2 x + 0.1 y is that plane.
+    x, y = np.meshgrid(np.linspace(-0.3, 0.3, 4), np.linspace(-0.2, 0.2, 4), indexing="ij")
+    net = np.stack([x, y, 0.2 * x + 0.1 * y + 0.05], axis=-1)
     scene = path_scene()
     scene.curves = scene.curves[:1]
     scene.surfaces = [scene_module.SurfaceSpec(kind="bezier", net=net)]
@@ -185,17 +185,20 @@ def test_a_moving_surface_is_a_mesh_around_its_origin(tmp_path):
     assert primitive.mode == 4          # TRIANGLES
     points = read_accessor(gltf, blob, primitive.attributes.POSITION)
     normals = read_accessor(gltf, blob, primitive.attributes.NORMAL)
-    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-6)
-    surface = scene.surfaces[0].to_surfaces(scene)[0]
-    expected = surface.sample(per_patch=16).reshape(-1, 3)
-    box_centre = (surface.net.reshape(-1, 3).min(axis=0) + surface.net.reshape(-1, 3).max(
-        axis=0)) / 2
-    np.testing.assert_allclose(points, expected - box_centre, atol=1e-6)
+    # About the origin, the centre of the net's box (0, 0, 0.05): the plane z = 0.2x + 0.1y.
+    np.testing.assert_allclose(points[:, 2], 0.2 * points[:, 0] + 0.1 * points[:, 1],
+                               atol=1e-6)
+    np.testing.assert_allclose((points.min(axis=0) + points.max(axis=0))[:2] / 2, 0, atol=1e-6)
+    assert np.ptp(points[:, 0]) == pytest.approx(0.6, abs=1e-6)
+    plane = np.array([-0.2, -0.1, 1.0]) / np.linalg.norm([-0.2, -0.1, 1.0])
+    np.testing.assert_allclose(np.abs(normals @ plane), 1.0, atol=1e-6)
+    assert len(read_accessor(gltf, blob, primitive.indices)) % 3 == 0
     if VALIDATOR.exists():
         completed = subprocess.run(["node", str(ROOT / "scripts" / "validate_gltf.js"),
                                     str(tmp_path / "s.glb")], capture_output=True, text=True,
                                    check=True)
-        assert json.loads(completed.stdout)["issues"]["numErrors"] == 0
+        issues = json.loads(completed.stdout)["issues"]
+        assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
 
 
 def test_a_moving_surface_is_placed_rigidly(tmp_path):

@@ -13,8 +13,9 @@
 - **rotation**: quaternions ``(x, y, z, w)`` sampled at ``animation.rate`` per second,
   ``LINEAR`` (glTF slerps between them), consecutive ones in one hemisphere.
 - **the object's shape**: for a curve, a line strip of its samples (16 per segment)
-  relative to its origin; for a surface, its triangle mesh (16 × 16 per patch, with
-  normals). A second, static node holds the path as a line strip.
+  relative to its origin; for a surface, its triangle mesh with normals, as
+  ``splineview export -o .glb`` makes it (:func:`splines.surface_mesh` within the scene's
+  default tolerance). A second, static node holds the path as a line strip.
 
 glTF times start at 0: key times before 0 are shifted (``asset.extras.time_offset``). The
 file is written to a temporary name beside the target and renamed: never half-written.
@@ -182,23 +183,14 @@ def _object_mesh(scene: Any, buffer: _Buffer, origin: np.ndarray) -> Any:
         points = _lift(scene.curves[index].to_curve().sample(_PER_SEGMENT)) - origin
         position = buffer.add(points, "VEC3", _ARRAY_BUFFER, bounds=True)
         return lib.Primitive(attributes=lib.Attributes(POSITION=position), mode=_LINE_STRIP)
-    surfaces = scene.surfaces[index].to_surfaces(scene)
-    vertices, normals, triangles = [], [], []
-    count = 0
-    for surface in surfaces:
-        grid = surface.sample(per_patch=_PER_SEGMENT)
-        rows, cols = grid.shape[:2]
-        u = np.linspace(0, surface.patches[0], rows)
-        v = np.linspace(0, surface.patches[1], cols)
-        uu, vv = np.meshgrid(u, v, indexing="ij")
-        normal = surface.normal(uu, vv).reshape(-1, 3)
-        vertices.append(grid.reshape(-1, 3) - origin)
-        normals.append(normal)
-        i, j = np.meshgrid(np.arange(rows - 1), np.arange(cols - 1), indexing="ij")
-        corner = (i * cols + j).ravel() + count
-        triangles.append(np.stack([corner, corner + cols, corner + 1,
-                                   corner + 1, corner + cols, corner + cols + 1], 1))
-        count += rows * cols
+    from viewer.export.mesh import default_tolerance, surface_mesh
+
+    # The tessellation of `splineview export -o .glb` (splines.surface_mesh, within the
+    # scene's default chordal tolerance), about the object's origin.
+    spec = scene.surfaces[index]
+    group = spec.to_surfaces(scene)
+    mesh = surface_mesh(group[0] if spec.patches is None else group, default_tolerance(scene))
+    vertices, normals, triangles = [mesh.vertices - origin], [mesh.normals], [mesh.faces]
     position = buffer.add(np.concatenate(vertices), "VEC3", _ARRAY_BUFFER, bounds=True)
     normal = buffer.add(np.concatenate(normals), "VEC3", _ARRAY_BUFFER)
     indices = buffer.add(np.concatenate(triangles).reshape(-1), "SCALAR_INDEX",
