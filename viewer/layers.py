@@ -81,6 +81,13 @@ __all__ = [
     "overlay_shown",
     "curvature_comb_layer",
     "continuity_markers_layer",
+    "SHADING_MODES",
+    "CURVATURE_COLORS",
+    "SurfaceStyle",
+    "SurfacePrimitive",
+    "surfaces_layer",
+    "surface_nets_layer",
+    "colorbar_layer",
 ]
 
 RGBA = tuple[float, float, float, float]
@@ -229,7 +236,71 @@ class Rect:
     color: RGBA
 
 
-Primitive = CurvePrimitive | Polylines | Segments | Discs | Text | Rect
+#: The shading modes of a surface (:attr:`SurfaceStyle.shading`); the GL backend passes
+#: them to ``shaders/surface.frag`` as ``SHADING_LIT`` ... in this order.
+SHADING_MODES = ("lit", "zebra", "isophotes", "gaussian", "mean", "normals")
+
+#: The false-colour map of the curvature modes, from the range's low end to its high end
+#: (evenly spaced; blue, cyan, white, yellow, red): shared by ``surface.frag`` and the
+#: colour bar (:func:`colorbar_layer`).
+CURVATURE_COLORS = ((0.13, 0.25, 0.75), (0.30, 0.75, 0.93), (0.96, 0.96, 0.96),
+                    (0.99, 0.80, 0.25), (0.80, 0.10, 0.12))
+
+
+@dataclass(frozen=True)
+class SurfaceStyle:
+    """How a surface is drawn.
+
+    ``color`` RGBA 0..1; ``shading`` one of :data:`SHADING_MODES`; ``show_net``: the
+    control net as dashed lines with its points (:func:`surface_nets_layer`);
+    ``isocurves = (nu, nv)``: isoparametric lines at ``u = k / nu`` and ``v = k / nv`` in
+    every patch (0: none), u lines in ``iso_u_color``, v lines in ``iso_v_color``;
+    ``curvature_range = (low, high)``: the values the curvature modes colour as the
+    first and last of :data:`CURVATURE_COLORS`; ``stripes``: zebra stripes over half a
+    turn of reflected directions, or isophote bands.
+
+    Examples
+    --------
+    >>> SurfaceStyle((0.8, 0.5, 0.2, 1.0), shading="zebra").shading
+    'zebra'
+    """
+
+    color: RGBA = (0.7, 0.7, 0.75, 1.0)
+    shading: str = "lit"
+    show_net: bool = False
+    isocurves: tuple[int, int] = (0, 0)
+    curvature_range: tuple[float, float] = (-1.0, 1.0)
+    stripes: float = 8.0
+    iso_u_color: RGBA = (0.80, 0.15, 0.15, 1.0)
+    iso_v_color: RGBA = (0.15, 0.30, 0.85, 1.0)
+
+    def __post_init__(self) -> None:
+        if self.shading not in SHADING_MODES:
+            raise ValueError(f"shading: expected one of {', '.join(SHADING_MODES)}, "
+                             f"got {self.shading!r}")
+        low, high = (float(v) for v in self.curvature_range)
+        if not (np.isfinite(low) and np.isfinite(high) and low < high):
+            raise ValueError(f"curvature_range: expected two finite numbers low < high, "
+                             f"got {self.curvature_range!r}")
+        if any(int(n) < 0 for n in self.isocurves):
+            raise ValueError(f"isocurves: expected two counts >= 0, got {self.isocurves!r}")
+
+
+@dataclass
+class SurfacePrimitive:
+    """One surface as bicubic Bezier patches: ``patches`` (N, 4, 4, 3) float64 (control
+    point [i][j]: i along u, j along v), ``weights`` (N, 4, 4) > 0 for rational patches or
+    None; ``index`` in ``scene.surfaces``. GL: tessellated quad patches
+    (:mod:`viewer.gl.surfaces`)."""
+
+    patches: np.ndarray
+    weights: np.ndarray | None
+    style: SurfaceStyle
+    index: int = 0
+    name: str = ""
+
+
+Primitive = CurvePrimitive | Polylines | Segments | Discs | Text | Rect | SurfacePrimitive
 
 
 @dataclass
@@ -1465,9 +1536,139 @@ def _tube_radius(scene: Any, view: View, width_px: float) -> float:
     return 0.5 * float(width_px) * pixel
 
 
+# ---------------------------------------------------------------------- surfaces
+
+
+def _surface_specs(scene: Any) -> list[Any]:
+    return list(getattr(scene, "surfaces", None) or [])
+
+
+def _curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
+    """The range of the Gaussian (``which`` 0) or mean (1) curvature over the surface, from
+    the numpy reference sampled 8 × 8 per patch; (-1, 1) when it has none."""
+    values = []
+    for surface in spec.to_surfaces(scene):
+        pu, pv = surface.patches
+        u, v = np.meshgrid(np.linspace(0, pu, 8 * pu + 1), np.linspace(0, pv, 8 * pv + 1),
+                           indexing="ij")
+        with np.errstate(all="ignore"):
+            values.append(np.asarray(surface.curvature(u, v)[which], dtype=np.float64).ravel())
+    values = np.concatenate(values) if values else np.zeros(0)
+    values = values[np.isfinite(values)]
+    if not len(values):
+        return (-1.0, 1.0)
+    low, high = float(values.min()), float(values.max())
+    if not high - low > 1e-12 * max(abs(low), abs(high), 1e-300):
+        # NB: a constant curvature (a sphere, a plane) still needs a range to colour.
+        spread = max(abs(low) * 0.1, 1e-9)
+        low, high = low - spread, high + spread
+    return (low, high)
+
+
+def surface_style(scene: Any, spec: Any) -> SurfaceStyle:
+    """The :class:`SurfaceStyle` of a scene surface: its ``color``, ``shading``,
+    ``isocurves``, ``show_net`` (or ``overlays.surface_net``) and ``curvature_range``
+    (automatic from the reference when the spec has none)."""
+    shading = getattr(spec, "shading", None) or "lit"
+    fixed = getattr(spec, "curvature_range", None)
+    if shading in ("gaussian", "mean") and fixed is None:
+        fixed = _curvature_range(scene, spec, 0 if shading == "gaussian" else 1)
+    return SurfaceStyle(
+        _color(getattr(spec, "color", None) or "#b0b4c0"), shading,
+        bool(getattr(spec, "show_net", False) or getattr(scene.overlays, "surface_net", False)),
+        tuple(int(n) for n in (getattr(spec, "isocurves", None) or (0, 0))),
+        tuple(float(v) for v in fixed) if fixed is not None else (-1.0, 1.0))
+
+
+def surfaces_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                   ) -> Layer | None:
+    """The scene's surfaces (``scene.surfaces``), opaque and depth-tested: each as its
+    Bezier patches (``spec.bezier_patches(scene)``) with its :func:`surface_style`."""
+    specs = _surface_specs(scene)
+    if not specs:
+        return None
+    layer = Layer("surfaces", depth_test=True)
+    for index, spec in enumerate(specs):
+        patches, weights = spec.bezier_patches(scene)
+        layer.primitives.append(SurfacePrimitive(
+            np.asarray(patches, dtype=np.float64),
+            None if weights is None else np.asarray(weights, dtype=np.float64),
+            surface_style(scene, spec), index, getattr(spec, "name", "") or ""))
+    return layer
+
+
+def surface_nets_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                       ) -> Layer | None:
+    """The control nets of the surfaces that show theirs: rows and columns dashed, the
+    points as the curves' key markers. A net's rows and columns are its own
+    (``spec.net``), or each patch's four of each for a patch set."""
+    paths: list[np.ndarray] = []
+    points: list[np.ndarray] = []
+    for spec in _surface_specs(scene):
+        if not (getattr(spec, "show_net", False)
+                or getattr(scene.overlays, "surface_net", False)):
+            continue
+        net = getattr(spec, "net", None)
+        if net is not None:
+            nets = np.asarray(net, dtype=np.float64)[None]
+        else:
+            nets = np.asarray(spec.bezier_patches(scene)[0], dtype=np.float64)
+        paths.extend(nets.reshape(-1, nets.shape[2], 3))                   # rows along v
+        paths.extend(nets.transpose(0, 2, 1, 3).reshape(-1, nets.shape[1], 3))  # along u
+        points.append(np.unique(nets.reshape(-1, 3), axis=0))
+    if not paths:
+        return None
+    net_style = Style(style.control_graph_color, style.control_graph_width, style.hull_dash)
+    layer = Layer("surface-nets", [Polylines(paths, [False] * len(paths), net_style)],
+                  depth_test=view.three_d)
+    centers = np.concatenate(points)
+    layer.primitives.append(Discs(centers[key_markers([centers], view, style)],
+                                  style.point_rim_color, style.point_diameter,
+                                  style.point_fill_color, style.point_fill_diameter))
+    return layer
+
+
+def colorbar_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                   ) -> Layer | None:
+    """The colour bar of the first surface shaded by curvature: :data:`CURVATURE_COLORS`
+    over its range, bottom to top, at the picture's right edge, with the range's ends and
+    middle labelled."""
+    for spec in _surface_specs(scene):
+        shading = getattr(spec, "shading", None)
+        if shading in ("gaussian", "mean"):
+            break
+    else:
+        return None
+    low, high = surface_style(scene, spec).curvature_range
+    width, height = view.viewport
+    steps, bar_w = 48, 14.0
+    bar_h = min(240.0, 0.6 * height)
+    x = width - 70.0
+    y0 = 0.5 * (height - bar_h)
+    ink = _ink(scene, (0.1, 0.1, 0.1, 1.0), (0.9, 0.9, 0.9, 1.0))
+    layer = Layer("colorbar", space="pixels")
+    stops = np.asarray(CURVATURE_COLORS)
+    for k in range(steps):
+        t = (k + 0.5) / steps * (len(stops) - 1)
+        low_stop = min(int(t), len(stops) - 2)
+        rgb = stops[low_stop] + (t - low_stop) * (stops[low_stop + 1] - stops[low_stop])
+        layer.primitives.append(Rect((x, y0 + k * bar_h / steps), (bar_w, bar_h / steps + 0.5),
+                                     (*(float(c) for c in rgb), 1.0)))
+    values = np.array([low, 0.5 * (low + high), high])
+    labels = [f"{v:.3g}" for v in values]
+    for label, where in zip(labels, (y0, y0 + 0.5 * bar_h, y0 + bar_h), strict=True):
+        layer.primitives.append(_label(label, x + bar_w + 4, where, style.tick_label_size, ink,
+                                       view, "left"))
+    title = "K" if shading == "gaussian" else "H"
+    layer.primitives.append(_label(title, x, y0 + bar_h + 14, style.tick_label_size, ink,
+                                   view, "left"))
+    return layer
+
+
 #: The scene's layers, bottom to top.
 SCENE_LAYERS: list[LayerFunction] = [
     grid_layer,
+    surfaces_layer,
     halo_layer,
     convex_hull_layer,
     control_graph_layer,
@@ -1476,8 +1677,10 @@ SCENE_LAYERS: list[LayerFunction] = [
     tangents_layer,
     control_points_layer,
     continuity_markers_layer,
+    surface_nets_layer,
     axes_layer,
     legend_layer,
+    colorbar_layer,
 ]
 
 

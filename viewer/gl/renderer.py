@@ -36,6 +36,7 @@ from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
 from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
 from viewer.gl.pipeline import CurvePipeline
+from viewer.gl.surfaces import SurfaceRenderer
 from viewer.gl.text import TextRenderer
 from viewer.gl.tubes import TubeRenderer
 from viewer.layers import (
@@ -47,6 +48,7 @@ from viewer.layers import (
     Polylines,
     Rect,
     Segments,
+    SurfacePrimitive,
     Text,
     build_layers,
 )
@@ -115,6 +117,8 @@ class Renderer:
         # number whatever its scene shows; halos and tubes draw from self.batch.
         self.texts = TextRenderer(ctx)
         self.tubes: TubeRenderer | None = None
+        # NB: its programs are compiled on the first surface drawn.
+        self.surfaces = SurfaceRenderer(ctx)
         self._fade = (0.0, 0.0, 0.0)
         self._offset = (0.0, 0.0)
         self._synced: tuple | None = None
@@ -170,6 +174,7 @@ class Renderer:
             self._over = None
         if self.batch is not None and self.batch.pieces is not None:
             self.batch.pieces.end_frame()
+        self.surfaces.end_frame()
         check_gl_error(ctx, "after drawing the scene")
 
     def _scene_layers(self, scene: Any, viewport: tuple[int, int], mvp: np.ndarray,
@@ -220,6 +225,11 @@ class Renderer:
             strokes: list[Any] = []
             for primitive in layer.primitives:
                 if isinstance(primitive, CurvePrimitive):
+                    continue
+                if isinstance(primitive, SurfacePrimitive):
+                    self._flush(strokes, matrix, viewport, layer.depth_test)
+                    self._over = None
+                    self.surfaces.draw_primitive(primitive, matrix, viewport)
                     continue
                 if isinstance(primitive, Text | Rect):
                     self._flush(strokes, matrix, viewport, layer.depth_test)
@@ -476,6 +486,7 @@ class Renderer:
             self.batch.release()
             self.batch = None
         self.texts.release()
+        self.surfaces.release()
         if self.tubes is not None:
             self.tubes.release()
             self.tubes = None

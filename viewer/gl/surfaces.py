@@ -1,0 +1,380 @@
+"""Surfaces drawn by the tessellation stages: bicubic Bezier patches, crack-free, shaded.
+
+Every surface arrives as Bezier patches (:class:`viewer.layers.SurfacePrimitive`: (N, 4, 4,
+3) float64, weights (N, 4, 4) when rational). :meth:`SurfaceRenderer.upload` turns them
+into one indexed net: the distinct control points (position and weight, equal in float64)
+are stored once, as float32 relative to a float64 origin (the centre of their box), with
+16 indices per patch. The programs are ``surface.vert`` → ``surface.tesc`` (levels from
+each edge's own points, walked in a canonical direction: lower net index first; Wang's
+bound at ¼ px; culling of whole patches) → ``surface.tese`` (positions weights first,
+``precise``; normals ``Su × Sv`` with a fallback at collapsed edges; K and H) →
+``surface.frag`` (the shading modes of :data:`viewer.layers.SHADING_MODES`) — or, for
+read-back, ``surface_readback.geom`` / ``.frag``, which write each tessellated vertex into
+float32 targets.
+
+Shared edges are bit-identical: both patches index the same stored points, choose the
+same level and evaluate each edge sample from its four points in the same order
+(``tests/gpu/test_surfaces_readback.py`` reads them back equal).
+
+Example
+-------
+>>> surfaces = SurfaceRenderer(ctx)                                # doctest: +SKIP
+>>> mesh = surfaces.upload(patches)                                # doctest: +SKIP
+>>> surfaces.draw(mesh, SurfaceStyle(), mvp, (800, 600))           # doctest: +SKIP
+>>> surfaces.read_back(mesh, mvp, (800, 600))["position"].shape    # doctest: +SKIP
+(32, 4485, 3)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from viewer.camera import fold_origin, gl_matrix
+from viewer.gl.defines import spline_defines
+from viewer.gl.glsl import build_program, set_uniforms
+from viewer.layers import CURVATURE_COLORS, SHADING_MODES, SurfacePrimitive, SurfaceStyle
+
+__all__ = ["SurfaceMesh", "SurfaceRenderer", "surface_defines", "EDGE_SLOTS", "SLOTS_PER_PATCH"]
+
+#: Mesa's (and the GL minimum's) largest tessellation level is 64: samples per edge.
+EDGE_SLOTS = 65
+#: Read-back texels per patch: 4 edges, then the inner grid (surface_readback.geom).
+SLOTS_PER_PATCH = 4 * EDGE_SLOTS + EDGE_SLOTS * EDGE_SLOTS
+# NB: llvmpipe restarts gl_PrimitiveID within one draw every 1024 patch vertices (256
+# curve patches, 64 surface patches): read-back draws 64 patches at a time.
+_READBACK_PATCHES = 64
+_READBACK_WIDTH = 4096
+
+
+def surface_defines() -> dict[str, str]:
+    """``spline_defines()`` and the shading mode ids ``SHADING_LIT`` ... (SHADING_MODES)."""
+    defines = spline_defines()
+    for number, mode in enumerate(SHADING_MODES):
+        defines[f"SHADING_{mode.upper()}"] = str(number)
+    return defines
+
+
+def _validated(patches: Any, weights: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 4, 4, 3) points and (N, 4, 4) weights, finite, weights > 0; ValueError naming
+    the first bad entry."""
+    points = np.asarray(patches, dtype=np.float64)
+    if points.ndim != 4 or points.shape[1:] != (4, 4, 3):
+        raise ValueError(f"patches: expected shape (N, 4, 4, 3), got {points.shape}")
+    if weights is None:
+        w = np.ones(points.shape[:3])
+    else:
+        w = np.asarray(weights, dtype=np.float64)
+        if w.shape != points.shape[:3]:
+            raise ValueError(f"weights: expected shape {points.shape[:3]}, got {w.shape}")
+    bad = ~np.isfinite(points).all(axis=-1)
+    if bad.any():
+        n, i, j = np.argwhere(bad)[0]
+        raise ValueError(f"patches[{n}][{i}][{j}]: expected finite numbers, "
+                         f"got {points[n, i, j].tolist()}")
+    bad = ~(np.isfinite(w) & (w > 0))
+    if bad.any():
+        n, i, j = np.argwhere(bad)[0]
+        raise ValueError(f"weights[{n}][{i}][{j}]: expected a finite number > 0, "
+                         f"got {w[n, i, j]!r}")
+    return points, w
+
+
+@dataclass
+class SurfaceMesh:
+    """One uploaded indexed Bezier net (:meth:`SurfaceRenderer.upload`).
+
+    Attributes
+    ----------
+    origin : (3,) float64
+        What the stored positions are relative to.
+    patches : int
+    points : int
+        Distinct control points stored.
+    key : bytes
+        A digest of the patches and weights it was made from.
+    """
+
+    origin: np.ndarray
+    patches: int
+    points: int
+    key: bytes
+    vertices: Any
+    indices: Any
+    vaos: dict[int, Any]
+
+    def release(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
+        self.vertices.release()
+        self.indices.release()
+
+
+def _digest(points: np.ndarray, weights: np.ndarray) -> bytes:
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.ascontiguousarray(points).tobytes())
+    h.update(np.ascontiguousarray(weights).tobytes())
+    return h.digest()
+
+
+def indexed_net(points: np.ndarray, weights: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct control points of ``points`` (N, 4, 4, 3) with ``weights`` (N, 4, 4),
+    equal in float64: ``(origin (3,), vertices (V, 4) float32 = (position - origin,
+    weight), indices (16 N,) uint32)``, index ``16 n + 4 i + j`` for point [i][j] of
+    patch n.
+
+    Examples
+    --------
+    >>> p = np.zeros((2, 4, 4, 3)); p[..., 0] = np.arange(4)[:, None]
+    >>> p[1, ..., 0] += 3                      # patch 1 starts where patch 0 ends
+    >>> indexed_net(p, np.ones((2, 4, 4)))[1].shape
+    (7, 4)
+    """
+    rows = np.concatenate([points.reshape(-1, 3), weights.reshape(-1, 1)], axis=1)
+    distinct, inverse = np.unique(rows, axis=0, return_inverse=True)
+    low, high = distinct[:, :3].min(axis=0), distinct[:, :3].max(axis=0)
+    origin = 0.5 * (low + high)
+    vertices = np.empty((len(distinct), 4), dtype=np.float32)
+    vertices[:, :3] = distinct[:, :3] - origin
+    vertices[:, 3] = distinct[:, 3]
+    return origin, vertices, inverse.reshape(-1).astype(np.uint32)
+
+
+def view_directions(mvp: np.ndarray, origin: np.ndarray) -> dict[str, tuple[float, ...]]:
+    """The eye (w = 1, relative to ``origin``) or the direction toward it (w = 0) and the
+    picture's right and up directions in the scene, from the inverse of ``mvp``."""
+    inverse = np.linalg.inv(np.asarray(mvp, dtype=np.float64))
+    eye = inverse @ np.array([0.0, 0.0, -1.0, 0.0])
+    if abs(eye[3]) > 1e-12 * np.abs(eye[:3]).max():
+        eye_value = (*(eye[:3] / eye[3] - origin), 1.0)
+    else:
+        eye_value = (*(eye[:3] / np.linalg.norm(eye[:3])), 0.0)
+    right = inverse @ np.array([1.0, 0.0, 0.0, 0.0])
+    up = inverse @ np.array([0.0, 1.0, 0.0, 0.0])
+    return {"eye": tuple(float(v) for v in eye_value),
+            "view_right": tuple(float(v) for v in right[:3] / np.linalg.norm(right[:3])),
+            "view_up": tuple(float(v) for v in up[:3] / np.linalg.norm(up[:3]))}
+
+
+class SurfaceRenderer:
+    """Uploads, draws and reads back Bezier patch surfaces.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        OpenGL 4.1+ (tessellation and geometry stages).
+    tolerance_px : float
+        Wang's bound: the allowed distance of the triangles from the surface, in pixels.
+
+    Examples
+    --------
+    >>> surfaces = SurfaceRenderer(ctx)                                  # doctest: +SKIP
+    >>> surfaces.draw_primitive(primitive, mvp, (800, 600))              # doctest: +SKIP
+    """
+
+    def __init__(self, ctx: moderngl.Context, tolerance_px: float = 0.25) -> None:
+        if not tolerance_px > 0:
+            raise ValueError(f"tolerance_px: expected > 0, got {tolerance_px!r}")
+        self.ctx = ctx
+        self.tolerance_px = float(tolerance_px)
+        self._programs: dict[str, moderngl.Program] = {}
+        # digest -> mesh, kept while drawn: a frame uploads only surfaces it has not seen.
+        self._meshes: dict[bytes, SurfaceMesh] = {}
+        self._drawn: set[bytes] = set()
+
+    # ------------------------------------------------------------------ programs
+
+    def program(self, name: str) -> moderngl.Program:
+        """``"draw"`` or ``"readback"``, compiled on first use."""
+        if name not in self._programs:
+            stages = {"vertex": "surface.vert", "tess_control": "surface.tesc",
+                      "tess_evaluation": "surface.tese"}
+            defines = surface_defines()
+            if name == "draw":
+                stages["fragment"] = "surface.frag"
+            else:
+                stages.update(geometry="surface_readback.geom", fragment="surface_readback.frag")
+                defines["SURFACE_READBACK"] = "1"
+            self._programs[name] = build_program(self.ctx, **stages, defines=defines)
+        return self._programs[name]
+
+    def _vao(self, mesh: SurfaceMesh, name: str) -> Any:
+        program = self.program(name)
+        key = id(program)
+        if key not in mesh.vaos:
+            mesh.vaos[key] = self.ctx.vertex_array(
+                program, [(mesh.vertices, "4f", "in_point")], index_buffer=mesh.indices,
+                index_element_size=4)
+        return mesh.vaos[key]
+
+    # ------------------------------------------------------------------ data
+
+    def upload(self, patches: Any, weights: Any = None) -> SurfaceMesh:
+        """Store ``patches`` (N, 4, 4, 3) (and ``weights`` (N, 4, 4)) as an indexed net.
+
+        Raises
+        ------
+        ValueError
+            A wrong shape, a non-finite point or a weight that is not > 0, named by index.
+        """
+        points, w = _validated(patches, weights)
+        return self._upload(points, w, _digest(points, w))
+
+    def _upload(self, points: np.ndarray, w: np.ndarray, key: bytes) -> SurfaceMesh:
+        origin, vertices, indices = indexed_net(points, w)
+        return SurfaceMesh(origin, len(points), len(vertices), key,
+                           self.ctx.buffer(vertices.tobytes()), self.ctx.buffer(indices.tobytes()),
+                           {})
+
+    def mesh_for(self, primitive: SurfacePrimitive) -> SurfaceMesh:
+        """The uploaded mesh of ``primitive``'s patches, made once per content."""
+        points, w = _validated(primitive.patches, primitive.weights)
+        key = _digest(points, w)
+        mesh = self._meshes.get(key)
+        if mesh is None:
+            mesh = self._meshes[key] = self._upload(points, w, key)
+        self._drawn.add(key)
+        return mesh
+
+    def end_frame(self) -> None:
+        """Release the meshes not drawn since the last call."""
+        for key in [k for k in self._meshes if k not in self._drawn]:
+            self._meshes.pop(key).release()
+        self._drawn.clear()
+
+    # ------------------------------------------------------------------ drawing
+
+    def _common(self, program: moderngl.Program, mesh: SurfaceMesh, mvp: np.ndarray,
+                viewport: Sequence[int]) -> None:
+        program["mvp"].write(gl_matrix(fold_origin(mvp, mesh.origin)))
+        set_uniforms(program, {"viewport_size": (float(viewport[0]), float(viewport[1])),
+                               "tolerance_px": self.tolerance_px})
+
+    def draw(self, mesh: SurfaceMesh, style: SurfaceStyle, mvp: np.ndarray,
+             viewport: Sequence[int], *, cull: bool = True) -> None:
+        """Draw ``mesh`` into the bound framebuffer (it needs a depth buffer): opaque,
+        depth-tested and depth-writing, two-sided, alpha left 0.
+
+        Parameters
+        ----------
+        style : SurfaceStyle
+        mvp : (4, 4) array
+            Scene to clip space (float64); the mesh's origin is folded in here.
+        viewport : (width, height)
+        cull : bool
+            Drop patches whose control points all lie outside one clip plane.
+        """
+        program = self.program("draw")
+        self._common(program, mesh, mvp, viewport)
+        low, high = style.curvature_range
+        set_uniforms(program, {
+            "fixed_level": 0, "cull": int(bool(cull)),
+            "shading": SHADING_MODES.index(style.shading),
+            "color": tuple(float(c) for c in style.color),
+            "stripes": float(style.stripes),
+            "curvature_range": (float(low), float(high)),
+            "isocurves": tuple(float(n) for n in style.isocurves),
+            "iso_u_color": tuple(float(c) for c in style.iso_u_color),
+            "iso_v_color": tuple(float(c) for c in style.iso_v_color),
+            **view_directions(mvp, mesh.origin),
+        })
+        program["colormap"].write(np.asarray(CURVATURE_COLORS, dtype=np.float32).tobytes())
+        ctx = self.ctx
+        vao = self._vao(mesh, "draw")
+        ctx.patch_vertices = 16
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
+        try:
+            vao.render(moderngl.PATCHES, vertices=16 * mesh.patches)
+        finally:
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+
+    def draw_primitive(self, primitive: SurfacePrimitive, mvp: np.ndarray,
+                       viewport: Sequence[int]) -> None:
+        """Draw a layer's surface (uploaded once while its patches stay the same)."""
+        self.draw(self.mesh_for(primitive), primitive.style, mvp, viewport)
+
+    # ------------------------------------------------------------------ read-back
+
+    def read_back(self, mesh: SurfaceMesh, mvp: np.ndarray, viewport: Sequence[int], *,
+                  fixed_level: int = 0, cull: bool = False) -> dict[str, np.ndarray]:
+        """What the evaluation stage computed at every tessellated vertex.
+
+        Each vertex is rendered as one point into float32 targets poisoned with NaN first,
+        at its slot: ``e * 65 + k`` for sample k (in the patch's own direction) of edge e
+        (0: u = 0, 1: v = 0, 2: u = 1, 3: v = 1), ``260 + 65 j + i`` for the inner grid's
+        (i, j). A corner is written on both its edges.
+
+        Parameters
+        ----------
+        fixed_level : int
+            > 0: every level exactly this (1..64); 0: the adaptive levels.
+        cull : bool
+            With adaptive levels: cull as drawing does (a culled patch writes nothing).
+
+        Returns
+        -------
+        dict of arrays, each (patches, SLOTS_PER_PATCH, ...) float64, NaN where unwritten:
+            ``"relative"`` (3): positions as float32 computed them, relative to the origin;
+            ``"position"`` (3): the same plus ``mesh.origin`` (float64); ``"normal"`` (3);
+            ``"K"``, ``"H"``; ``"uv"`` (2): the sample's (u, v).
+        """
+        level = int(fixed_level)
+        if not 0 <= level <= 64:
+            raise ValueError(f"fixed_level: expected 0..64, got {fixed_level!r}")
+        total = mesh.patches * SLOTS_PER_PATCH
+        width = min(total, _READBACK_WIDTH)
+        height = math.ceil(total / width)
+        if height > self.ctx.info["GL_MAX_TEXTURE_SIZE"]:
+            raise ValueError(f"read_back: {mesh.patches} patches exceed the read-back target")
+        ctx = self.ctx
+        targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(3)]
+        poison = np.full((height, width, 4), np.nan, dtype=np.float32).tobytes()
+        for target in targets:
+            target.write(poison)
+        framebuffer = ctx.framebuffer(color_attachments=targets)
+        program = self.program("readback")
+        try:
+            self._common(program, mesh, mvp, viewport)
+            set_uniforms(program, {"fixed_level": level, "cull": int(bool(cull)),
+                                   "slots_per_patch": SLOTS_PER_PATCH,
+                                   "edge_slots": EDGE_SLOTS, "target_size": (width, height)})
+            vao = self._vao(mesh, "readback")
+            ctx.patch_vertices = 16
+            with ctx.scope(framebuffer=framebuffer, enable_only=0):
+                framebuffer.viewport = (0, 0, width, height)
+                for first in range(0, mesh.patches, _READBACK_PATCHES):
+                    count = min(_READBACK_PATCHES, mesh.patches - first)
+                    program["patch_base"].value = first
+                    vao.render(moderngl.PATCHES, vertices=16 * count, first=16 * first)
+            raw = [np.frombuffer(t.read(), dtype=np.float32).reshape(-1, 4)[:total]
+                   .reshape(mesh.patches, SLOTS_PER_PATCH, 4).astype(np.float64)
+                   for t in targets]
+        finally:
+            framebuffer.release()
+            for target in targets:
+                target.release()
+        position, normal, uv = raw
+        return {"relative": position[..., :3], "position": position[..., :3] + mesh.origin,
+                "normal": normal[..., :3], "K": position[..., 3], "H": normal[..., 3],
+                "uv": uv[..., :2]}
+
+    def release(self) -> None:
+        """Free the programs and every mesh this renderer keeps (idempotent)."""
+        for mesh in self._meshes.values():
+            mesh.release()
+        self._meshes.clear()
+        for program in self._programs.values():
+            program.release()
+        self._programs.clear()
