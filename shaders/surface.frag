@@ -4,7 +4,8 @@
 // Mirrors viewer.layers.SurfaceStyle (the modes, SHADING_MODES, and the curvature colour
 // map CURVATURE_COLORS, both passed in by viewer/gl/surfaces.py).
 // Inputs: te_position (the surface's frame), te_normal (unit, Su × Sv), te_curvature
-//   (K, H), te_uv (the patch's parameters), from surface.tese.
+//   (K, H), te_uv (the patch's parameters), from surface.tese; built with
+//   SURFACE_FRAGMENT_CURVATURE (the curvature modes), te_net: the patch's points.
 // Uniforms:
 //   int   shading          SHADING_LIT, _ZEBRA, _ISOPHOTES, _GAUSSIAN, _MEAN, _NORMALS
 //   vec4  color            the surface's colour (RGBA 0..1)
@@ -24,6 +25,17 @@ in vec3 te_position;
 in vec3 te_normal;
 in vec2 te_curvature;
 in vec2 te_uv;
+#ifdef SURFACE_FRAGMENT_CURVATURE
+// The curvature modes evaluate K and H here, at the fragment's own (u, v): interpolated
+// between vertices they would lose the peaks of a patch that is flat on screen (few
+// triangles) yet curved (a paraboloid's vertex).
+flat in vec4 te_net[16];
+vec4 surface_point(int i, int j)
+{
+    return te_net[i * 4 + j];
+}
+#include "surface.glsl"
+#endif
 
 uniform int shading;
 uniform vec4 color;
@@ -65,6 +77,11 @@ void main()
     float diffuse = max(dot(facing_n, to_eye), 0.0);
     vec3 lit = color.rgb * (0.25 + 0.75 * diffuse) + 0.25 * pow(diffuse, 40.0);
     vec3 result = lit;
+    vec2 curvature = te_curvature;
+#ifdef SURFACE_FRAGMENT_CURVATURE
+    vec3 unused_normal;
+    patch_normal_curvature(te_uv.x, te_uv.y, unused_normal, curvature);
+#endif
     if (shading == SHADING_ZEBRA) {
         // Reflection lines: the environment is stripes of constant angle around the
         // picture's up axis; the reflected view direction picks the stripe.
@@ -79,9 +96,9 @@ void main()
         float f = diffuse * stripes;
         result = mix(lit, vec3(0.05), level_line(f, 1.5));
     } else if (shading == SHADING_GAUSSIAN) {
-        result = false_color(te_curvature.x);
+        result = false_color(curvature.x);
     } else if (shading == SHADING_MEAN) {
-        result = false_color(te_curvature.y);
+        result = false_color(curvature.y);
     } else if (shading == SHADING_NORMALS) {
         result = 0.5 + 0.5 * n;
     }

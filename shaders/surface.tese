@@ -9,7 +9,8 @@
 // Uniforms: mat4 mvp (the surface's frame -> clip), int patch_base (index of the draw's
 //   first patch, for read-back).
 // Outputs: gl_Position; te_position (the surface's frame), te_normal (unit, Su × Sv),
-//   te_curvature = (K, H), te_uv (the patch's parameters); for read-back (with
+//   te_curvature = (K, H), te_uv (the patch's parameters); with
+//   SURFACE_FRAGMENT_CURVATURE te_net (the control points); for read-back (with
 //   SURFACE_READBACK) te_patch and te_slot, where the sample goes in the read-back
 //   target: surface_readback.geom.
 //
@@ -38,6 +39,10 @@ precise out vec3 te_position;
 out vec3 te_normal;
 out vec2 te_curvature;
 out vec2 te_uv;
+#ifdef SURFACE_FRAGMENT_CURVATURE
+// The patch's control points, for surface.frag's per-fragment curvature.
+flat out vec4 te_net[16];
+#endif
 #ifdef SURFACE_READBACK
 flat out int te_patch;
 // Edges 0..3: the sample's index along the edge (its own direction), -1 off the edge.
@@ -96,6 +101,10 @@ void main()
     te_normal = normal;
     te_curvature = curvature;
     te_uv = vec2(u, v);
+#ifdef SURFACE_FRAGMENT_CURVATURE
+    for (int k = 0; k < 16; ++k)
+        te_net[k] = tc_point[k];
+#endif
 #ifdef SURFACE_READBACK
     te_patch = patch_base + gl_PrimitiveID;
     te_slot = slot;

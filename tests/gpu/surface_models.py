@@ -68,21 +68,28 @@ def tessellate(patches: np.ndarray, weights: np.ndarray | None = None, per_patch
 
 
 def rasterize(triangles: np.ndarray, mvp: np.ndarray, size: tuple[int, int]) -> np.ndarray:
-    """(height, width) bool: pixels PIL's polygon fill covers with the projected triangles
-    (rows top-down, as images are). Triangles with a corner behind the eye are left out."""
+    """(height, width) bool: the pixels whose centres PIL's polygon fill covers with the
+    projected triangles (rows top-down, as images are). Triangles with a corner behind the
+    eye are left out.
+
+    NB: PIL fills a polygon's outline too, about half a pixel more than GL's pixel-centre
+    rule; filled 5 times finer, the sub-pixel at each pixel's centre is the centre sample.
+    """
     width, height = size
+    fine = 5
     flat = triangles.reshape(-1, 3)
     clip = np.c_[flat, np.ones(len(flat))] @ np.asarray(mvp).T
     ndc = clip[:, :2] / clip[:, 3:]
-    px = np.c_[(ndc[:, 0] + 1) * 0.5 * width, (1 - ndc[:, 1]) * 0.5 * height]
+    px = np.c_[(ndc[:, 0] + 1) * 0.5 * width, (1 - ndc[:, 1]) * 0.5 * height] * fine
     px = px.reshape(-1, 3, 2)
     in_front = (clip[:, 3].reshape(-1, 3) > 0).all(axis=1)
-    image = Image.new("1", size, 0)
+    image = Image.new("1", (width * fine, height * fine), 0)
     draw = ImageDraw.Draw(image)
-    # NB: pixel centres are at +0.5 in GL; PIL's polygon vertices address pixel corners.
+    # NB: PIL's pixel (i, j) is the square from (i, j) to (i + 1, j + 1) with its centre at
+    # + 0.5, as in GL: the coordinates need no shift.
     for tri in px[in_front] - 0.5:
         draw.polygon([tuple(p) for p in tri], fill=1)
-    return np.asarray(image, dtype=bool)
+    return np.asarray(image, dtype=bool)[fine // 2::fine, fine // 2::fine]
 
 
 def bezier_net_of(function, x: tuple[float, float], y: tuple[float, float]) -> np.ndarray:

@@ -193,13 +193,16 @@ class SurfaceRenderer:
     # ------------------------------------------------------------------ programs
 
     def program(self, name: str) -> moderngl.Program:
-        """``"draw"`` or ``"readback"``, compiled on first use."""
+        """``"draw"``, ``"curvature"`` (drawing with K and H per fragment) or
+        ``"readback"``, compiled on first use."""
         if name not in self._programs:
             stages = {"vertex": "surface.vert", "tess_control": "surface.tesc",
                       "tess_evaluation": "surface.tese"}
             defines = surface_defines()
-            if name == "draw":
+            if name in ("draw", "curvature"):
                 stages["fragment"] = "surface.frag"
+                if name == "curvature":
+                    defines["SURFACE_FRAGMENT_CURVATURE"] = "1"
             else:
                 stages.update(geometry="surface_readback.geom", fragment="surface_readback.frag")
                 defines["SURFACE_READBACK"] = "1"
@@ -272,7 +275,8 @@ class SurfaceRenderer:
         cull : bool
             Drop patches whose control points all lie outside one clip plane.
         """
-        program = self.program("draw")
+        name = "curvature" if style.shading in ("gaussian", "mean") else "draw"
+        program = self.program(name)
         self._common(program, mesh, mvp, viewport)
         low, high = style.curvature_range
         set_uniforms(program, {
@@ -288,7 +292,7 @@ class SurfaceRenderer:
         })
         program["colormap"].write(np.asarray(CURVATURE_COLORS, dtype=np.float32).tobytes())
         ctx = self.ctx
-        vao = self._vao(mesh, "draw")
+        vao = self._vao(mesh, name)
         ctx.patch_vertices = 16
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
