@@ -7,7 +7,9 @@
 - A sphere from 8 rational patches never shows the background inside its projected disc,
   at 1×, 10× and 100× zoom, looking at its seams and poles (where four patches meet and
   edges collapse to a point), without multisampling (one sample a pixel: a crack would
-  show as the background colour itself).
+  show as the background colour itself); at ¼ px and with a 4 px tolerance, whose few
+  triangles would open wide cracks if two patches tessellated an edge differently; and
+  from inside, where every pixel's ray meets it once, so that a crack anywhere shows.
 - Curvature and normal colours against the closed forms of the paraboloid z = x² + y²
   and a torus, pixel by pixel at projected surface points.
 - Zebra stripes across a seam: two patches joined G2 keep the stripes' direction, two
@@ -109,27 +111,50 @@ def test_silhouettes_match_an_independent_rasterizer(gl_ctx, surfaces, shared_da
     assert iou >= 0.98, f"{model}: IoU {iou:.4f}"
 
 
+@pytest.fixture(scope="module")
+def coarse_surfaces(gl_ctx):
+    """Levels for 4 px: a level chosen differently on the two sides of an edge would leave
+    cracks pixels wide."""
+    renderer = SurfaceRenderer(gl_ctx, tolerance_px=4.0)
+    yield renderer
+    renderer.release()
+
+
 @pytest.mark.parametrize("zoom", [1, 10, 100])
 @pytest.mark.parametrize("eye,up", [((4.0, 0.0, 0.0), (0, 0, 1)),        # a seam corner
                                     ((0.0, 0.0, 4.0), (0, 1, 0)),        # the pole
-                                    ((2.3, 2.3, 2.3), (0, 0, 1))])
-def test_sphere_never_shows_the_background(gl_ctx, surfaces, zoom, eye, up):
+                                    ((3.1, 1.2, 2.0), (0, 0, 1))])
+@pytest.mark.parametrize("tolerance", ["quarter-pixel", "coarse"])
+def test_sphere_never_shows_the_background(gl_ctx, surfaces, coarse_surfaces, zoom, eye, up,
+                                           tolerance):
+    surfaces = surfaces if tolerance == "quarter-pixel" else coarse_surfaces
     patches, weights = models.sphere(1.0)
     fov = 2 * np.degrees(np.arctan(np.tan(np.radians(35.0) / 2) / zoom))
-    mvp = _view(eye, (0, 0, 0), fov=fov, up=up)
     background = (0.0, 1.0, 0.0)
-    image = _draw(gl_ctx, surfaces, patches, weights, SurfaceStyle((0.8, 0.2, 0.2, 1.0)), mvp,
-                  background=background)
+    style = SurfaceStyle((0.8, 0.2, 0.2, 1.0))
+    image = _draw(gl_ctx, surfaces, patches, weights, style,
+                  _view(eye, (0, 0, 0), fov=fov, up=up), background=background)
     shows = (image == (0, 255, 0)).all(axis=2)
     # The projected disc: angular radius asin(R / d) about the view's centre.
     d = np.linalg.norm(eye)
     radius_px = np.tan(np.arcsin(1.0 / d)) / np.tan(np.radians(fov) / 2) * SIZE[1] / 2
     y, x = np.mgrid[:SIZE[1], :SIZE[0]] + 0.5
-    inside = np.hypot(x - SIZE[0] / 2, y - SIZE[1] / 2) < radius_px - 1.5
+    distance = np.hypot(x - SIZE[0] / 2, y - SIZE[1] / 2)
+    # NB: the tessellated outline lies within the tolerance inside the true one.
+    inside = distance < radius_px - 1.5 - surfaces.tolerance_px
     assert inside.sum() > 0.2 * inside.size
     assert not (shows & inside).any(), f"{(shows & inside).sum()} background pixels inside"
-    if zoom == 1:
-        assert shows[~inside].mean() > 0.95   # and the background is there outside it
+    # And the background is there outside it (the triangles' vertices lie on the sphere).
+    assert shows[distance > radius_px + 1.5].all()
+    # From inside, every pixel's ray meets the sphere once: a crack anywhere (not only
+    # at the silhouette, where the far side cannot cover it) shows the background. NB: off
+    # the centre, from where every seam (a great circle) and its chords look edge-on.
+    inside_eye = np.array([0.35, -0.25, 0.3])
+    inner = _draw(gl_ctx, surfaces, patches, weights, style,
+                  _view(inside_eye, inside_eye + np.asarray(eye) / d, fov=fov, up=up),
+                  background=background)
+    cracks = (inner == (0, 255, 0)).all(axis=2)
+    assert not cracks.any(), f"{cracks.sum()} background pixels seen from inside"
 
 
 def _colors_at(image, points, mvp):
