@@ -35,7 +35,8 @@ def bernstein(t: np.ndarray, nu: int = 0) -> np.ndarray:
     if nu == 0:
         return np.array([comb(3, i) for i in k]) * t**k * (1 - t) ** (3 - k)
     # d/dt of b_k = 3 (b^2_{k-1} - b^2_k), with the quadratic Bernstein b^2.
-    quad = np.array([comb(2, i) for i in range(3)]) * t ** np.arange(3) * (1 - t) ** (2 - np.arange(3))
+    j = np.arange(3)
+    quad = np.array([comb(2, i) for i in j]) * t**j * (1 - t) ** (2 - j)
     padded = np.concatenate([np.zeros((len(t), 1)), quad, np.zeros((len(t), 1))], axis=1)
     return 3 * (padded[:, :-1] - padded[:, 1:])
 

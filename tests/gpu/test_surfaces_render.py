@@ -86,15 +86,6 @@ def _draw(ctx, surfaces, patches, weights, style, mvp, **kw) -> np.ndarray:
         mesh.release()
 
 
-def _framing(patches, direction=(0.9, -1.1, 0.7), distance=1.7):
-    low, high = patches.reshape(-1, 3).min(0), patches.reshape(-1, 3).max(0)
-    centre = 0.5 * (low + high)
-    eye = centre + distance * np.linalg.norm(high - low) * np.asarray(direction) / np.linalg.norm(
-        direction)
-    up = (0, 1, 0) if np.ptp(patches[..., 1]) > np.ptp(patches[..., 2]) and "y" else (0, 0, 1)
-    return eye, centre, up
-
-
 @pytest.mark.parametrize("model,up", [("teapot", (0, 0, 1)), ("teacup", (0, 1, 0)),
                                       ("teaspoon", (0, 0, 1)), ("gumbo", (0, 0, 1))])
 def test_silhouettes_match_an_independent_rasterizer(gl_ctx, surfaces, shared_data, model, up):
@@ -276,8 +267,8 @@ def test_renderer_draws_surface_layers_depth_tested(gl_ctx, shared_data):
                        Style((0.0, 0.0, 0.0, 1.0), 5.0))
     front = Polylines([np.array([[-4.0, -3.0, 0.8], [4.0, -3.0, 0.8]])], [False],
                       Style((0.0, 0.0, 0.0, 1.0), 5.0))
-    layers = [Layer("surfaces", [SurfacePrimitive(patches, None, SurfaceStyle((1.0, 0.2, 0.2, 1.0)))],
-                    depth_test=True),
+    teapot = SurfacePrimitive(patches, None, SurfaceStyle((1.0, 0.2, 0.2, 1.0)))
+    layers = [Layer("surfaces", [teapot], depth_test=True),
               Layer("lines", [behind, front], depth_test=True)]
     try:
         image = _picture(gl_ctx, lambda: renderer.draw_layers(layers, mvp, SIZE), samples=4)

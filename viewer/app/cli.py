@@ -357,6 +357,9 @@ def _command_render(args: argparse.Namespace) -> int:
     output = _output(args, ".png")
     scene = _scene(args)
     _check_picture(args.size or scene.size, "--size" if args.size else "the scene's size")
+    if args.shading:   # every surface in this mode (issue 20)
+        for surface in getattr(scene, "surfaces", None) or []:
+            surface.shading = args.shading
     image = render(scene, args.size)
     _save_image(image, output)
     return EXIT_OK
@@ -551,6 +554,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     _add_scene(render, optional=True)
     render.add_argument("-o", "--output", help="image file (.png, .jpg ...)")
     render.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    from viewer.layers import SHADING_MODES
+
+    render.add_argument("--shading", choices=SHADING_MODES,
+                        help="draw every surface in this mode (default: each surface's own)")
     render.set_defaults(run=_command_render)
 
     export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG), or "
