@@ -16,11 +16,12 @@
 //   int   fixed_level    > 0: every level exactly this (read-back), no culling
 //   int   cull           1: patches whose control points all lie outside one clip plane
 //                        are dropped (the patch lies in their hull)
-// Outputs: tc_point[16] (the control points), tc_reversed (per edge 0..3: 1 where the
+// Outputs: tc_point[16] (the control points, as patch outputs: one invocation per patch,
+//   not 16, costs llvmpipe a third of the tessellation's time), tc_reversed (per edge 0..3: 1 where the
 //   canonical direction runs against the patch's parameter), the levels. Edges:
 //   0: u = 0 (along v), 1: v = 0 (along u), 2: u = 1, 3: v = 1 (GLSL's quad order).
 
-layout(vertices = 16) out;
+layout(vertices = 1) out;
 
 in vec4 vs_point[];
 flat in int vs_index[];
@@ -31,7 +32,7 @@ uniform float tolerance_px;
 uniform int fixed_level;
 uniform int cull;
 
-out vec4 tc_point[];
+patch out vec4 tc_point[16];
 patch out vec4 tc_reversed;
 
 float max_level;
@@ -116,9 +117,8 @@ bool off_screen()
 
 void main()
 {
-    tc_point[gl_InvocationID] = vs_point[gl_InvocationID];
-    if (gl_InvocationID != 0)
-        return;
+    for (int k = 0; k < 16; ++k)
+        tc_point[k] = vs_point[k];
     max_level = float(gl_MaxTessGenLevel);
     tc_reversed = vec4(edge_reversed(0), edge_reversed(1), edge_reversed(2), edge_reversed(3));
     float outer[4];

@@ -22,7 +22,7 @@
 
 layout(quads, equal_spacing, ccw) in;
 
-in vec4 tc_point[];
+patch in vec4 tc_point[16];
 patch in vec4 tc_reversed;
 
 vec4 surface_point(int i, int j)

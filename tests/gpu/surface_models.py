@@ -170,3 +170,18 @@ def torus(major: float = 2.0, minor: float = 0.5) -> tuple[np.ndarray, np.ndarra
     arcs, w = _quarter_arcs(4)
     profile = arcs * minor + np.array([major, 0.0])
     return revolve(profile, w)
+
+
+def bspline_patches(net: np.ndarray) -> np.ndarray:
+    """The Bezier patches of a uniform bicubic B-spline net (rows, cols, 3): each window of
+    4 × 4 points through the textbook's basis change M_B⁻¹ M_BS in both directions. NB:
+    neighbouring windows give their shared edge's points from different entries, equal
+    only to an ulp or so in float64."""
+    m_bezier = np.array([[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 3, 0, 0], [1, 0, 0, 0]], float)
+    m_bspline = np.array([[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 0, 3, 0], [1, 4, 1, 0]]) / 6
+    change = np.linalg.solve(m_bezier, m_bspline)
+    rows, cols = net.shape[:2]
+    i = np.arange(rows - 3)[:, None] + np.arange(4)
+    j = np.arange(cols - 3)[:, None] + np.arange(4)
+    windows = net[i[:, None, :, None], j[None, :, None, :]]
+    return np.einsum("ai,bj,uvijc->uvabc", change, change, windows).reshape(-1, 4, 4, 3)

@@ -126,10 +126,17 @@ def _digest(points: np.ndarray, weights: np.ndarray) -> bytes:
 
 def indexed_net(points: np.ndarray, weights: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The distinct control points of ``points`` (N, 4, 4, 3) with ``weights`` (N, 4, 4),
-    equal in float64: ``(origin (3,), vertices (V, 4) float32 = (position - origin,
+    """The distinct control points of ``points`` (N, 4, 4, 3) with ``weights`` (N, 4, 4)
+    as the GPU sees them: ``(origin (3,), vertices (V, 4) float32 = (position - origin,
     weight), indices (16 N,) uint32)``, index ``16 n + 4 i + j`` for point [i][j] of
     patch n.
+
+    NB: a conversion to Bezier form computes the two copies of a shared edge's points from
+    different windows of the net, and they may differ by an ulp in float64 (near the
+    origin, by 1e-16 where float32 still tells them apart). Equal float32 inputs are what
+    makes two patches tessellate and evaluate their edge identically, so positions are
+    first snapped to a grid 2⁻³⁰ of the extent apart (far below float32's 2⁻²⁴ of it) and
+    points with equal float32 values are one.
 
     Examples
     --------
@@ -138,14 +145,17 @@ def indexed_net(points: np.ndarray, weights: np.ndarray
     >>> indexed_net(p, np.ones((2, 4, 4)))[1].shape
     (7, 4)
     """
-    rows = np.concatenate([points.reshape(-1, 3), weights.reshape(-1, 1)], axis=1)
-    distinct, inverse = np.unique(rows, axis=0, return_inverse=True)
-    low, high = distinct[:, :3].min(axis=0), distinct[:, :3].max(axis=0)
+    flat = points.reshape(-1, 3)
+    low, high = flat.min(axis=0), flat.max(axis=0)
     origin = 0.5 * (low + high)
-    vertices = np.empty((len(distinct), 4), dtype=np.float32)
-    vertices[:, :3] = distinct[:, :3] - origin
-    vertices[:, 3] = distinct[:, 3]
-    return origin, vertices, inverse.reshape(-1).astype(np.uint32)
+    quantum = 2.0**-30 * max(float((high - low).max()), 1e-300)
+    rows = np.empty((len(flat), 4), dtype=np.float32)
+    rows[:, :3] = np.round((flat - origin) / quantum) * quantum
+    rows[:, 3] = weights.reshape(-1)
+    rows += np.float32(0.0)       # -0.0 and 0.0 are one point
+    keys = np.ascontiguousarray(rows).view(np.dtype((np.void, 16))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    return origin, rows[first], inverse.reshape(-1).astype(np.uint32)
 
 
 def view_directions(mvp: np.ndarray, origin: np.ndarray) -> dict[str, tuple[float, ...]]:
