@@ -14,9 +14,10 @@ frame), in one run, interleaved, min and median of ``--repeat``:
 - **edited frame of a 32 × 32 net**: a uniform bicubic B-spline net (29 × 29 patches),
   one control point moved, the next frame drawn (no read-back; ``ctx.finish()`` /
   ``plotter.render()``). splineview converts the whole net to Bezier patches again (one
-  numpy product), uploads the indexed net and draws; pyvista gets the 4 × 4 patches the
-  point moves tessellated again into its mesh's points and normals in place (the least
-  a CPU tessellation must redo) and renders.
+  numpy product), finds the indexed net's layout unchanged and writes the changed
+  vertex records in place (``SurfaceRenderer.update``), and draws; pyvista gets the
+  4 × 4 patches the point moves tessellated again into its mesh's points and normals in
+  place (the least a CPU tessellation must redo) and renders.
 
     .venv/bin/python benchmarks/bench_surfaces_gpu.py [--repeat 5] [--busy]
 
@@ -221,14 +222,15 @@ class SplineviewEdit:
         self.frame()
 
     def frame(self) -> None:
-        mesh = self.surfaces.upload(bspline_to_bezier(self.net))
+        patches = bspline_to_bezier(self.net)
+        if self.mesh is None or not self.surfaces.update(self.mesh, patches):
+            if self.mesh is not None:
+                self.mesh.release()
+            self.mesh = self.surfaces.upload(patches)
         self.fbo.use()
         self.fbo.clear(1.0, 1.0, 1.0, 0.0, depth=1.0)
-        self.surfaces.draw(mesh, self.style, self.mvp, SIZE)
+        self.surfaces.draw(self.mesh, self.style, self.mvp, SIZE)
         self.ctx.finish()
-        if self.mesh is not None:
-            self.mesh.release()
-        self.mesh = mesh
 
     def move(self, i: int, j: int, dz: float) -> None:
         self.net[i, j, 2] += dz

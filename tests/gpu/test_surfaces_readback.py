@@ -206,3 +206,34 @@ def test_bad_patches_are_named(surfaces):
         surfaces.upload(patches)
     with pytest.raises(ValueError, match="shape"):
         surfaces.upload(np.zeros((2, 3, 4, 3)))
+
+
+def test_an_edit_in_place_reads_back_as_a_fresh_upload(surfaces):
+    patches = models.smooth_net(4)
+    mvp = _view((7, -5, 6), (2, 2, 0))
+    mesh = surfaces.upload(patches)
+    try:
+        moved = patches.copy()
+        # One net point moved: the corner at (1, 1), shared by 4 patches.
+        at = np.isclose(moved[..., 0], 1) & np.isclose(moved[..., 1], 1)
+        assert at.sum() == 4
+        moved[at, 2] += 0.3
+        before = surfaces.read_back(mesh, mvp, SIZE)
+        assert surfaces.update(mesh, moved)
+        edited = surfaces.read_back(mesh, mvp, SIZE)
+        _, fresh = _read(surfaces, moved, mvp=mvp)
+        # The same surface as a fresh upload of the moved net (whose origin differs).
+        written = np.isfinite(fresh["position"][..., 0])
+        np.testing.assert_array_equal(np.isfinite(edited["position"][..., 0]), written)
+        np.testing.assert_allclose(edited["position"][written], fresh["position"][written],
+                                   atol=2e-6)
+        assert np.nanmax(np.abs(edited["position"] - before["position"])) > 0.01
+        # Two points made one: the layout changed, the mesh is left as it was.
+        merged = moved.copy()
+        merged[0, 1, 1] = merged[0, 1, 2]
+        assert not surfaces.update(mesh, merged)
+        assert not surfaces.update(mesh, moved[:-1])
+        again = surfaces.read_back(mesh, mvp, SIZE)
+        np.testing.assert_array_equal(again["position"], edited["position"])
+    finally:
+        mesh.release()

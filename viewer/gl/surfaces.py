@@ -108,6 +108,11 @@ class SurfaceMesh:
     vertices: Any
     indices: Any
     vaos: dict[int, Any]
+    #: The buffers' contents: vertices (V, 4) float32, indices (16 N,) uint32; and the
+    #: largest side of the points' box.
+    vertex_data: np.ndarray | None = None
+    index_data: np.ndarray | None = None
+    extent: float = 0.0
 
     def release(self) -> None:
         for vao in self.vaos.values():
@@ -117,6 +122,11 @@ class SurfaceMesh:
         self.indices.release()
 
 
+def _extent(points: np.ndarray) -> float:
+    flat = points.reshape(-1, 3)
+    return float((flat.max(axis=0) - flat.min(axis=0)).max())
+
+
 def _digest(points: np.ndarray, weights: np.ndarray) -> bytes:
     h = hashlib.blake2b(digest_size=16)
     h.update(np.ascontiguousarray(points).tobytes())
@@ -124,12 +134,12 @@ def _digest(points: np.ndarray, weights: np.ndarray) -> bytes:
     return h.digest()
 
 
-def indexed_net(points: np.ndarray, weights: np.ndarray
+def indexed_net(points: np.ndarray, weights: np.ndarray, origin: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The distinct control points of ``points`` (N, 4, 4, 3) with ``weights`` (N, 4, 4)
     as the GPU sees them: ``(origin (3,), vertices (V, 4) float32 = (position - origin,
     weight), indices (16 N,) uint32)``, index ``16 n + 4 i + j`` for point [i][j] of
-    patch n.
+    patch n. ``origin`` defaults to the centre of the points' box.
 
     NB: a conversion to Bezier form computes the two copies of a shared edge's points from
     different windows of the net, and they may differ by an ulp in float64 (near the
@@ -147,7 +157,8 @@ def indexed_net(points: np.ndarray, weights: np.ndarray
     """
     flat = points.reshape(-1, 3)
     low, high = flat.min(axis=0), flat.max(axis=0)
-    origin = 0.5 * (low + high)
+    if origin is None:
+        origin = 0.5 * (low + high)
     quantum = 2.0**-30 * max(float((high - low).max()), 1e-300)
     rows = np.empty((len(flat), 4), dtype=np.float32)
     rows[:, :3] = np.round((flat - origin) / quantum) * quantum
@@ -155,7 +166,13 @@ def indexed_net(points: np.ndarray, weights: np.ndarray
     rows += np.float32(0.0)       # -0.0 and 0.0 are one point
     keys = np.ascontiguousarray(rows).view(np.dtype((np.void, 16))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    return origin, rows[first], inverse.reshape(-1).astype(np.uint32)
+    # NB: numbered in order of first appearance, not of value: a moved point keeps its
+    # number, so an edit that merges or splits no points leaves the indices as they were
+    # (SurfaceRenderer.update rewrites the vertices only).
+    order = np.argsort(first, kind="stable")
+    number = np.empty(len(first), dtype=np.uint32)
+    number[order] = np.arange(len(first), dtype=np.uint32)
+    return origin, rows[first[order]], number[inverse.reshape(-1)]
 
 
 def view_directions(mvp: np.ndarray, origin: np.ndarray) -> dict[str, tuple[float, ...]]:
@@ -199,6 +216,8 @@ class SurfaceRenderer:
         # digest -> mesh, kept while drawn: a frame uploads only surfaces it has not seen.
         self._meshes: dict[bytes, SurfaceMesh] = {}
         self._drawn: set[bytes] = set()
+        # Scene surface index -> its mesh last drawn: an edit updates it in place.
+        self._last: dict[int, SurfaceMesh] = {}
 
     # ------------------------------------------------------------------ programs
 
@@ -245,7 +264,40 @@ class SurfaceRenderer:
         origin, vertices, indices = indexed_net(points, w)
         return SurfaceMesh(origin, len(points), len(vertices), key,
                            self.ctx.buffer(vertices.tobytes()), self.ctx.buffer(indices.tobytes()),
-                           {})
+                           {}, vertices, indices, _extent(points))
+
+    def update(self, mesh: SurfaceMesh, patches: Any, weights: Any = None) -> bool:
+        """Rewrite ``mesh`` in place with new patches of the same layout, keeping its origin
+        and index buffer (and its vertex arrays): True when that was possible, False (mesh
+        unchanged) when the new patches share their points differently, are more or fewer,
+        or have moved far from the origin; then :meth:`upload` them instead.
+
+        A point dragged in a net (no point merged or split) is such an edit: one vertex
+        record written.
+
+        Examples
+        --------
+        >>> surfaces.update(mesh, moved_patches)                  # doctest: +SKIP
+        True
+        """
+        points, w = _validated(patches, weights)
+        if len(points) != mesh.patches or mesh.index_data is None:
+            return False
+        extent = _extent(points)
+        reach = float(np.abs(points.reshape(-1, 3) - mesh.origin).max())
+        # NB: relative coordinates must stay small (float32) and the merging grid fine.
+        if not (0.5 * mesh.extent <= extent <= 2.0 * mesh.extent and reach <= 2.0 * extent):
+            return False
+        origin, vertices, indices = indexed_net(points, w, mesh.origin)
+        if len(vertices) != mesh.points or not np.array_equal(indices, mesh.index_data):
+            return False
+        changed = np.flatnonzero((mesh.vertex_data != vertices).any(axis=1))
+        if len(changed):
+            low, high = int(changed[0]), int(changed[-1]) + 1
+            mesh.vertices.write(vertices[low:high].tobytes(), offset=16 * low)
+        mesh.vertex_data = vertices
+        mesh.key = _digest(points, w)
+        return True
 
     def mesh_for(self, primitive: SurfacePrimitive) -> SurfaceMesh:
         """The uploaded mesh of ``primitive``'s patches, made once per content."""
@@ -253,8 +305,19 @@ class SurfaceRenderer:
         key = _digest(points, w)
         mesh = self._meshes.get(key)
         if mesh is None:
-            mesh = self._meshes[key] = self._upload(points, w, key)
+            # The mesh this surface had last frame, edited in place where the layout holds.
+            old = self._last.get(primitive.index)
+            if old is not None and old.key in self._meshes and old.key not in self._drawn:
+                del self._meshes[old.key]
+                if self.update(old, points, w):
+                    mesh = old
+                else:
+                    self._meshes[old.key] = old
+            if mesh is None:
+                mesh = self._upload(points, w, key)
+            self._meshes[key] = mesh
         self._drawn.add(key)
+        self._last[primitive.index] = mesh
         return mesh
 
     def end_frame(self) -> None:
@@ -262,6 +325,7 @@ class SurfaceRenderer:
         for key in [k for k in self._meshes if k not in self._drawn]:
             self._meshes.pop(key).release()
         self._drawn.clear()
+        self._last = {i: m for i, m in self._last.items() if m.key in self._meshes}
 
     # ------------------------------------------------------------------ drawing
 
@@ -389,6 +453,7 @@ class SurfaceRenderer:
         for mesh in self._meshes.values():
             mesh.release()
         self._meshes.clear()
+        self._last.clear()
         for program in self._programs.values():
             program.release()
         self._programs.clear()
