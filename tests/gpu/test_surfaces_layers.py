@@ -1,0 +1,89 @@
+"""Scene surfaces through the layers, the renderer and the command line.
+
+The scene's surfaces (``viewer.scene.SurfaceSpec``) become SurfacePrimitives of their Bezier
+patches with their style; the curvature modes get a range from the numpy reference
+(checked against the paraboloid's closed form) and a colour bar; ``splineview render
+--shading`` changes every surface's mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import viewer.scene
+from tests.gpu import surface_models as models
+from viewer.layers import SurfacePrimitive, SurfaceStyle, build_layers
+
+needs_spec = pytest.mark.skipif(not hasattr(viewer.scene, "SurfaceSpec"),
+                                reason="SurfaceSpec lands with issue 19's scene format")
+
+
+def _scene(shading="lit", patches=None):
+    from viewer.scene import Camera, Overlays, Scene, SurfaceSpec
+
+    patches = models.paraboloid() if patches is None else patches
+    return Scene(size=(240, 180),
+                 camera=Camera(mode="3d", eye=(2.5, -3.0, 3.0), target=(0.0, 0.0, 0.6),
+                               up=(0.0, 0.0, 1.0), fov=40.0),
+                 overlays=Overlays(control_points=False, control_graph=False, grid=False,
+                                   axes=False),
+                 surfaces=[SurfaceSpec(kind="bezier", patches=patches, color="#3366cc",
+                                       shading=shading)])
+
+
+@needs_spec
+def test_surfaces_become_primitives_with_their_style():
+    layers = {layer.name: layer for layer in build_layers(_scene("zebra"), (240, 180))}
+    [primitive] = layers["surfaces"].primitives
+    assert isinstance(primitive, SurfacePrimitive)
+    assert primitive.style.shading == "zebra"
+    np.testing.assert_allclose(primitive.style.color[:3], (0x33 / 255, 0x66 / 255, 0xcc / 255))
+    np.testing.assert_array_equal(primitive.patches, models.paraboloid())
+    assert "colorbar" not in layers
+
+
+@needs_spec
+def test_automatic_curvature_range_and_colour_bar():
+    layers = {layer.name: layer for layer in build_layers(_scene("gaussian"), (240, 180))}
+    low, high = layers["surfaces"].primitives[0].style.curvature_range
+    # K = 4 / (1 + 4x² + 4y²)² over [-1, 1]²: 4 at the centre, 4/81 at the corners.
+    assert low == pytest.approx(4 / 81, rel=1e-9)
+    assert high == pytest.approx(4.0, rel=1e-9)
+    texts = [p.text for p in layers["colorbar"].primitives if hasattr(p, "text")]
+    assert texts[0] == f"{4 / 81:.3g}" and texts[2] == "4" and texts[3] == "K"
+
+
+@needs_spec
+def test_render_shows_the_surface_in_each_mode(tmp_path):
+    from viewer.gl.renderer import render
+
+    pictures = {mode: np.asarray(render(_scene(mode))) for mode in ("lit", "normals", "mean")}
+    for mode, picture in pictures.items():
+        covered = (picture != 255).any(axis=2).mean()
+        assert covered > 0.15, f"{mode}: only {covered:.2f} of the picture"
+    assert np.abs(pictures["lit"].astype(int) - pictures["normals"]).max() > 100
+
+
+@needs_spec
+def test_cli_shading_flag(tmp_path):
+    from PIL import Image
+
+    from viewer.app.cli import main
+
+    path = tmp_path / "scene.json"
+    _scene("lit").save(path)
+    for mode in ("lit", "zebra"):
+        assert main(["render", str(path), "-o", str(tmp_path / f"{mode}.png"),
+                     "--shading", mode]) == 0
+    lit, zebra = (np.asarray(Image.open(tmp_path / f"{m}.png").convert("RGB"), dtype=int)
+                  for m in ("lit", "zebra"))
+    assert np.abs(lit - zebra).max() > 100
+    assert main(["render", str(path), "--shading", "plaid"]) == 2
+
+
+def test_surface_style_refuses_bad_values():
+    with pytest.raises(ValueError, match="shading"):
+        SurfaceStyle(shading="plaid")
+    with pytest.raises(ValueError, match="curvature_range"):
+        SurfaceStyle(curvature_range=(1.0, 1.0))
