@@ -79,7 +79,9 @@ def test_cli_shading_flag(tmp_path):
     lit, zebra = (np.asarray(Image.open(tmp_path / f"{m}.png").convert("RGB"), dtype=int)
                   for m in ("lit", "zebra"))
     assert np.abs(lit - zebra).max() > 100
-    assert main(["render", str(path), "--shading", "plaid"]) == 2
+    with pytest.raises(SystemExit) as refused:
+        main(["render", str(path), "--shading", "plaid"])
+    assert refused.value.code == 2
 
 
 def test_surface_style_refuses_bad_values():
