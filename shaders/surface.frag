@@ -89,8 +89,9 @@ void main()
         vec3 toward = normalize(cross(view_right, view_up));
         float angle = atan(dot(r, view_right), dot(r, toward));
         float f = angle / PI * stripes;
-        float band = fract(f) < 0.5 ? 0.0 : 1.0;
-        // NB: no smoothing across band edges: the multisampled target smooths them.
+        // A band edge smoothed over one pixel (multisampling shades once per pixel).
+        float across = abs(fract(f) - 0.5) * 2.0;       // 0 mid-white, 1 mid-black
+        float band = 1.0 - smoothstep(0.5 - fwidth(f), 0.5 + fwidth(f), across);
         result = mix(vec3(0.08), vec3(0.97), band) * (0.8 + 0.2 * diffuse);
     } else if (shading == SHADING_ISOPHOTES) {
         float f = diffuse * stripes;

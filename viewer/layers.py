@@ -1545,7 +1545,9 @@ def _surface_specs(scene: Any) -> list[Any]:
 
 def _curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
     """The range of the Gaussian (``which`` 0) or mean (1) curvature over the surface, from
-    the numpy reference sampled 8 × 8 per patch; (-1, 1) when it has none."""
+    the numpy reference sampled 8 × 8 per patch: its 1st to 99th percentile, so that a few
+    sharp spots (a spout's tip, a knob) do not wash the rest out; (-1, 1) when it has
+    none."""
     values = []
     for surface in spec.to_surfaces(scene):
         pu, pv = surface.patches
@@ -1557,7 +1559,7 @@ def _curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
     values = values[np.isfinite(values)]
     if not len(values):
         return (-1.0, 1.0)
-    low, high = float(values.min()), float(values.max())
+    low, high = (float(v) for v in np.percentile(values, [1.0, 99.0]))
     if not high - low > 1e-12 * max(abs(low), abs(high), 1e-300):
         # NB: a constant curvature (a sphere, a plane) still needs a range to colour.
         spread = max(abs(low) * 0.1, 1e-9)
@@ -1568,7 +1570,7 @@ def _curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
 def surface_style(scene: Any, spec: Any) -> SurfaceStyle:
     """The :class:`SurfaceStyle` of a scene surface: its ``color``, ``shading``,
     ``isocurves``, ``show_net`` (or ``overlays.surface_net``) and ``curvature_range``
-    (automatic from the reference when the spec has none)."""
+    (automatic from the reference when the spec has none: :func:`_curvature_range`)."""
     shading = getattr(spec, "shading", None) or "lit"
     fixed = getattr(spec, "curvature_range", None)
     if shading in ("gaussian", "mean") and fixed is None:

@@ -47,11 +47,14 @@ def test_surfaces_become_primitives_with_their_style():
 def test_automatic_curvature_range_and_colour_bar():
     layers = {layer.name: layer for layer in build_layers(_scene("gaussian"), (240, 180))}
     low, high = layers["surfaces"].primitives[0].style.curvature_range
-    # K = 4 / (1 + 4x² + 4y²)² over [-1, 1]²: 4 at the centre, 4/81 at the corners.
-    assert low == pytest.approx(4 / 81, rel=1e-9)
-    assert high == pytest.approx(4.0, rel=1e-9)
+    # K = 4 / (1 + 4x² + 4y²)² over [-1, 1]², sampled 8 × 8 a patch: its 1st and 99th
+    # percentiles (from 4/81 at the corners to 4 at the centre).
+    x, y = np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9))
+    expected = np.percentile(4 / (1 + 4 * x**2 + 4 * y**2) ** 2, [1, 99])
+    assert (low, high) == pytest.approx(tuple(expected), rel=1e-9)
+    assert 4 / 81 < low < 0.06 and 3.0 < high < 4
     texts = [p.text for p in layers["colorbar"].primitives if hasattr(p, "text")]
-    assert texts[0] == f"{4 / 81:.3g}" and texts[2] == "4" and texts[3] == "K"
+    assert texts == [f"{low:.3g}", f"{(low + high) / 2:.3g}", f"{high:.3g}", "K"]
 
 
 @needs_spec
