@@ -52,7 +52,6 @@ def test_automatic_curvature_range_and_colour_bar():
     x, y = np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9))
     expected = np.percentile(4 / (1 + 4 * x**2 + 4 * y**2) ** 2, [1, 99])
     assert (low, high) == pytest.approx(tuple(expected), rel=1e-9)
-    assert low < 0.06 and 3.0 < high <= 4
     texts = [p.text for p in layers["colorbar"].primitives if hasattr(p, "text")]
     assert texts == [f"{low:.3g}", f"{(low + high) / 2:.3g}", f"{high:.3g}", "K"]
 
