@@ -91,3 +91,11 @@ def test_surface_style_refuses_bad_values():
         SurfaceStyle(shading="plaid")
     with pytest.raises(ValueError, match="curvature_range"):
         SurfaceStyle(curvature_range=(1.0, 1.0))
+
+
+@needs_spec
+def test_svg_export_leaves_surfaces_out():
+    from viewer.export.svg import scene_to_svg
+
+    text = scene_to_svg(_scene("zebra"))
+    assert '<g id="surfaces"></g>' in text

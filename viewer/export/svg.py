@@ -46,6 +46,7 @@ from viewer.layers import (
     Polylines,
     Rect,
     Segments,
+    SurfacePrimitive,
     Text,
     View,
     build_layers,
@@ -299,6 +300,8 @@ def _svg_primitive(primitive: Any, mvp: np.ndarray | None, camera: Any,
         if primitive.fill_color is not None and primitive.fill_diameter > 0:
             text += _circles(pixels, primitive.fill_diameter, primitive.fill_color)
         return text
+    if isinstance(primitive, SurfacePrimitive):
+        return ""  # NB: no shaded surfaces in SVG; the mesh exports (.glb ...) hold them
     if isinstance(primitive, Text):
         x, y = primitive.position
         return (f'<text x="{x:.2f}" y="{y + primitive.size:.2f}" font-family="DejaVu Sans, '
