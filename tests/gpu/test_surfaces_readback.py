@@ -228,10 +228,11 @@ def test_an_edit_in_place_reads_back_as_a_fresh_upload(surfaces):
         np.testing.assert_allclose(edited["position"][written], fresh["position"][written],
                                    atol=2e-6)
         assert np.nanmax(np.abs(edited["position"] - before["position"])) > 0.01
-        # Two points made one: the layout changed, the mesh is left as it was.
-        merged = moved.copy()
-        merged[0, 1, 1] = merged[0, 1, 2]
-        assert not surfaces.update(mesh, merged)
+        # One copy of a shared point moved alone: the patches would no longer share it,
+        # so the mesh is left as it was.
+        split = moved.copy()
+        split[0, 3, 3, 2] += 0.01
+        assert not surfaces.update(mesh, split)
         assert not surfaces.update(mesh, moved[:-1])
         again = surfaces.read_back(mesh, mvp, SIZE)
         np.testing.assert_array_equal(again["position"], edited["position"])

@@ -113,6 +113,7 @@ class SurfaceMesh:
     vertex_data: np.ndarray | None = None
     index_data: np.ndarray | None = None
     extent: float = 0.0
+    quantum: float = 0.0
 
     def release(self) -> None:
         for vao in self.vaos.values():
@@ -120,6 +121,21 @@ class SurfaceMesh:
         self.vaos.clear()
         self.vertices.release()
         self.indices.release()
+
+
+def _quantum(points: np.ndarray) -> float:
+    """The grid points are snapped to before merging: 2⁻³⁰ of the extent."""
+    return 2.0**-30 * max(_extent(points), 1e-300)
+
+
+def _snapped_rows(points: np.ndarray, weights: np.ndarray, origin: np.ndarray,
+                  quantum: float) -> np.ndarray:
+    """(16 N, 4) float32: positions relative to ``origin`` snapped to ``quantum``, weights."""
+    rows = np.empty((points.size // 3, 4), dtype=np.float32)
+    rows[:, :3] = np.round((points.reshape(-1, 3) - origin) / quantum) * quantum
+    rows[:, 3] = weights.reshape(-1)
+    rows += np.float32(0.0)       # -0.0 and 0.0 are one point
+    return rows
 
 
 def _extent(points: np.ndarray) -> float:
@@ -159,11 +175,7 @@ def indexed_net(points: np.ndarray, weights: np.ndarray, origin: np.ndarray | No
     low, high = flat.min(axis=0), flat.max(axis=0)
     if origin is None:
         origin = 0.5 * (low + high)
-    quantum = 2.0**-30 * max(float((high - low).max()), 1e-300)
-    rows = np.empty((len(flat), 4), dtype=np.float32)
-    rows[:, :3] = np.round((flat - origin) / quantum) * quantum
-    rows[:, 3] = weights.reshape(-1)
-    rows += np.float32(0.0)       # -0.0 and 0.0 are one point
+    rows = _snapped_rows(points, weights, origin, _quantum(points))
     keys = np.ascontiguousarray(rows).view(np.dtype((np.void, 16))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     # NB: numbered in order of first appearance, not of value: a moved point keeps its
@@ -264,16 +276,17 @@ class SurfaceRenderer:
         origin, vertices, indices = indexed_net(points, w)
         return SurfaceMesh(origin, len(points), len(vertices), key,
                            self.ctx.buffer(vertices.tobytes()), self.ctx.buffer(indices.tobytes()),
-                           {}, vertices, indices, _extent(points))
+                           {}, vertices, indices, _extent(points), _quantum(points))
 
     def update(self, mesh: SurfaceMesh, patches: Any, weights: Any = None) -> bool:
         """Rewrite ``mesh`` in place with new patches of the same layout, keeping its origin
         and index buffer (and its vertex arrays): True when that was possible, False (mesh
-        unchanged) when the new patches share their points differently, are more or fewer,
-        or have moved far from the origin; then :meth:`upload` them instead.
+        unchanged) when a point's copies differ now, the patches are more or fewer, or they
+        have moved far from the origin; then :meth:`upload` them instead.
 
-        A point dragged in a net (no point merged or split) is such an edit: one vertex
-        record written.
+        A point dragged in a net is such an edit: the copies of each stored point are
+        still equal to each other (none split off; two points that come to coincide stay
+        two, and their patches still share what they shared), one vertex record written.
 
         Examples
         --------
@@ -288,8 +301,10 @@ class SurfaceRenderer:
         # NB: relative coordinates must stay small (float32) and the merging grid fine.
         if not (0.5 * mesh.extent <= extent <= 2.0 * mesh.extent and reach <= 2.0 * extent):
             return False
-        origin, vertices, indices = indexed_net(points, w, mesh.origin)
-        if len(vertices) != mesh.points or not np.array_equal(indices, mesh.index_data):
+        rows = _snapped_rows(points, w, mesh.origin, mesh.quantum)
+        vertices = np.empty_like(mesh.vertex_data)
+        vertices[mesh.index_data] = rows
+        if not (vertices[mesh.index_data] == rows).all():
             return False
         changed = np.flatnonzero((mesh.vertex_data != vertices).any(axis=1))
         if len(changed):
