@@ -2,9 +2,10 @@
 
 Every surface arrives as Bezier patches (:class:`viewer.layers.SurfacePrimitive`: (N, 4, 4,
 3) float64, weights (N, 4, 4) when rational). :meth:`SurfaceRenderer.upload` turns them
-into one indexed net: the distinct control points (position and weight, equal in float64)
-are stored once, as float32 relative to a float64 origin (the centre of their box), with
-16 indices per patch. The programs are ``surface.vert`` → ``surface.tesc`` (levels from
+into one indexed net: the distinct control points (position and weight, equal as the GPU
+sees them: :func:`indexed_net`) are stored once, as float32 relative to a float64 origin
+(the centre of their box), with 16 indices per patch; :meth:`SurfaceRenderer.update`
+rewrites an edited net's vertices in place. The programs are ``surface.vert`` → ``surface.tesc`` (levels from
 each edge's own points, walked in a canonical direction: lower net index first; Wang's
 bound at ¼ px; culling of whole patches) → ``surface.tese`` (positions weights first,
 ``precise``; normals ``Su × Sv`` with a fallback at collapsed edges; K and H) →
