@@ -99,3 +99,23 @@ def test_svg_export_leaves_surfaces_out():
 
     text = scene_to_svg(_scene("zebra"))
     assert '<g id="surfaces"></g>' in text
+
+
+@needs_spec
+def test_control_net_overlay_dashed_with_points():
+    from viewer.layers import Discs, Polylines
+
+    scene = _scene("lit")
+    assert "surface-nets" not in {layer.name for layer in build_layers(scene, (240, 180))}
+    scene.surfaces[0].show_net = True     # read by the layer as the spec's or overlays'
+    layers = {layer.name: layer for layer in build_layers(scene, (240, 180))}
+    lines, points = layers["surface-nets"].primitives
+    assert isinstance(lines, Polylines) and lines.style.dash is not None
+    # The patch's 4 rows and 4 columns, through its 16 points.
+    assert len(lines.paths) == 8
+    net = models.paraboloid()[0]
+    np.testing.assert_array_equal(np.sort(np.concatenate(lines.paths), axis=0),
+                                  np.sort(np.concatenate([net.reshape(-1, 3)] * 2), axis=0))
+    assert isinstance(points, Discs) and len(points.centers) == 16
+    names = [layer.name for layer in build_layers(scene, (240, 180))]
+    assert names.index("surfaces") < names.index("surface-nets")

@@ -285,3 +285,48 @@ def test_renderer_draws_surface_layers_depth_tested(gl_ctx, shared_data):
     assert (image[pixel((0.0, -3.0, 0.8))] < 60).all(), "the stroke in front stays on top"
     row = pixel((0.0, 3.0, 1.5))[0]
     assert (image[row] < 60).all(axis=1).sum() > 20, "the stroke shows beside the surface"
+
+
+def test_isophotes_of_a_sphere_are_its_closed_form_circles(gl_ctx, surfaces):
+    """Seen from far away, n · (to the eye) on a unit sphere is √(1 − ρ²) at the distance ρ
+    from the disc's centre: isophote lines at n · l = k / stripes are the circles
+    ρ = √(1 − (k / stripes)²)."""
+    patches, weights = models.sphere(1.0)
+    eye = np.array([40.0, -25.0, 30.0])
+    fov = 2 * np.degrees(np.arcsin(1.25 / np.linalg.norm(eye)))
+    stripes = 6.0
+    style = SurfaceStyle((0.9, 0.9, 0.9, 1.0), shading="isophotes", stripes=stripes)
+    image = _draw(gl_ctx, surfaces, patches, weights, style, _view(eye, (0, 0, 0), fov=fov))
+    dark = image.max(axis=2) < 30   # the lines (0.05), darker than any lit shade (0.22)
+    y, x = np.mgrid[:SIZE[1], :SIZE[0]] + 0.5
+    d = np.linalg.norm(eye)
+    px_per_unit = SIZE[1] / 2 / np.tan(np.radians(fov) / 2) / d
+    rho = np.hypot(x - SIZE[0] / 2, y - SIZE[1] / 2) / px_per_unit
+    circles = np.sqrt(1 - (np.arange(1, stripes + 1) / stripes) ** 2)   # k = stripes: the centre
+    on_disc = rho < 0.97
+    assert dark[on_disc].sum() > 200
+    # Every dark pixel within 1.5 px of a circle, and every circle drawn.
+    nearest = np.abs(rho[dark & on_disc][:, None] - circles[None, :]).min(axis=1)
+    assert (nearest * px_per_unit < 1.5).all()
+    for radius in circles[:-1]:
+        assert (dark & (np.abs(rho - radius) * px_per_unit < 1.0)).sum() > 20, radius
+
+
+def test_isocurves_in_u_and_v_colours(gl_ctx, surfaces):
+    patch = models.paraboloid()
+    mvp = _view((0.0, -0.3, 9.0), (0.0, 0.0, 0.0), fov=18.0, up=(0, 1, 0))
+    style = SurfaceStyle((0.9, 0.9, 0.9, 1.0), isocurves=(4, 4),
+                         iso_u_color=(1.0, 0.0, 0.0, 1.0), iso_v_color=(0.0, 0.0, 1.0, 1.0))
+    image = _draw(gl_ctx, surfaces, patch, None, style, mvp)
+    # u = 1/2 is x = 0 and v = 3/4 is y = 1/2 (x along u, y along v, over [-1, 1]); away
+    # from the crossings. NB: a point's pixel centre may be half a pixel off the 1.5 px
+    # line: at least half covered.
+    along_u_line = np.c_[np.zeros(5), [-0.8, -0.65, -0.35, -0.15, 0.15]]
+    along_v_line = np.c_[[-0.7, -0.62, -0.35, -0.3, -0.15], np.full(5, 0.5)]
+    between = np.c_[[-0.35, -0.2, 0.2, 0.3, 0.35], np.full(5, 0.12)]
+    for xy, channel in ((along_u_line, 0), (along_v_line, 2)):
+        colors = _colors_at(image, np.c_[xy, (xy**2).sum(axis=1)], mvp)
+        assert (colors[:, channel] - colors[:, 1] > 0.4).all(), colors
+        assert (colors[:, 2 - channel] - colors[:, 1] < 0.05).all(), colors
+    colors = _colors_at(image, np.c_[between, (between**2).sum(axis=1)], mvp)
+    assert (np.abs(colors - colors[:, 1:2]) < 0.05).all(), "grey between the lines"
