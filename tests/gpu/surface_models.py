@@ -1,8 +1,8 @@
 """Bezier patch models for the surface GPU tests, and the tests' own independent references.
 
-Nothing here is splineview code: the .bpt reader, the Bernstein evaluation and the
-rasterizer (PIL's polygon fill) are written from their definitions, so the GPU's pictures
-and read-backs are checked against something the library did not compute.
+The Bernstein evaluation and the rasterizer (PIL's polygon fill) are written here from
+their definitions, so the GPU's pictures and read-backs are checked against something the
+library did not compute (the .bpt files are read by ``splines.read_bpt``).
 """
 
 from __future__ import annotations
@@ -20,12 +20,11 @@ BERNSTEIN_AT_THIRDS = np.array([[comb(3, k) * t**k * (1 - t) ** (3 - k) for k in
 
 
 def read_bpt(path: Path) -> np.ndarray:
-    """The patches of a .bpt file (PROVENANCE.md's format): (N, 4, 4, 3) float64."""
-    words = Path(path).read_text().split()
-    count = int(words[0])
-    numbers = np.array(words[1:], dtype=np.float64).reshape(count, 2 + 48)
-    assert (numbers[:, :2] == 3).all(), "bicubic patches only"
-    return numbers[:, 2:].reshape(count, 4, 4, 3)
+    """The patches of a .bpt file (PROVENANCE.md's format), read by ``splines.read_bpt``:
+    (N, 4, 4, 3) float64."""
+    import splines
+
+    return np.stack([surface.to_bezier()[0, 0] for surface in splines.read_bpt(path)])
 
 
 def bernstein(t: np.ndarray, nu: int = 0) -> np.ndarray:

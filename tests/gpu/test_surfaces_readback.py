@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import splines as sp
 from tests.gpu import surface_models as models
 from viewer.camera import look_at, perspective
 from viewer.gl.surfaces import EDGE_SLOTS, SurfaceRenderer
@@ -66,6 +67,12 @@ def test_paraboloid_positions_normals_and_curvatures(surfaces):
     np.testing.assert_allclose(out["K"][0, written], 4 / q**2, rtol=2e-5, atol=1e-6)
     np.testing.assert_allclose(out["H"][0, written], (2 + 4 * x**2 + 4 * y**2) / q**1.5,
                                rtol=2e-5, atol=1e-6)
+    # And the library's reference: splines.Surface.normal and curvature at the same (u, v).
+    surface = sp.Surface("bezier", patch[0])
+    np.testing.assert_allclose(out["normal"][0, written], surface.normal(u, v), atol=2e-6)
+    K, H = surface.curvature(u, v)
+    np.testing.assert_allclose(out["K"][0, written], K, rtol=2e-5, atol=1e-6)
+    np.testing.assert_allclose(out["H"][0, written], H, rtol=2e-5, atol=1e-6)
 
 
 def test_rational_torus_matches_the_closed_form(surfaces):
@@ -162,6 +169,10 @@ def test_positions_match_numpy_on_the_teapot(surfaces, shared_data):
         assert ok.sum() == 4 * 10 + 8 * 8   # the edges (corners twice) and the inside
         u, v = out["uv"][n, ok].T
         np.testing.assert_allclose(out["position"][n, ok], models.evaluate(patches[n], None, u, v),
+                                   atol=3 * 2.0**-23 * 4)
+        # And against the library's reference, splines.bezier_patch_points.
+        np.testing.assert_allclose(out["position"][n, ok],
+                                   sp.bezier_patch_points(u, v, patches[n:n + 1])[0],
                                    atol=3 * 2.0**-23 * 4)
 
 
