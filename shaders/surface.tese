@@ -4,7 +4,7 @@
 //
 // Mirrors splines.Surface.evaluate / normal / curvature on one Bezier patch (u, v in
 // [0, 1]); the formulas are surface.glsl's.
-// Inputs: tc_point[16] ([i * 4 + j]: (position relative to the origin, weight)),
+// Inputs: tc_point[16] (patch inputs, [i * 4 + j]: (position relative to the origin, weight)),
 //   tc_reversed (surface.tesc), the levels.
 // Uniforms: mat4 mvp (the surface's frame -> clip), int patch_base (index of the draw's
 //   first patch, for read-back).
