@@ -21,7 +21,7 @@ frame), in one run, interleaved, min and median of ``--repeat``:
 
     .venv/bin/python benchmarks/bench_surfaces_gpu.py [--repeat 5] [--busy]
 
-pyvista is not a dependency of splineview: ``pip install pyvista`` first. Without a
+pyvista comes with the ``bench`` extra (``pip install -e .[bench]``). Without a
 display, VTK needs its EGL build or ``xvfb-run``.
 """
 
