@@ -7,8 +7,9 @@ sees them: :func:`indexed_net`) are stored once, as float32 relative to a float6
 (the centre of their box), with 16 indices per patch; :meth:`SurfaceRenderer.update`
 rewrites an edited net's vertices in place. The programs are ``surface.vert`` →
 ``surface.tesc`` (levels from each edge's own points, walked in a canonical direction:
-lower net index first; Wang's bound at ¼ px; culling of whole patches) → ``surface.tese`` (positions weights first,
-``precise``; normals ``Su × Sv`` with a fallback at collapsed edges; K and H) →
+lower net index first; Wang's bound at ¼ px; culling of whole patches) →
+``surface.tese`` (positions weights first, ``precise``; normals ``Su × Sv`` with a
+fallback at collapsed edges; K and H) →
 ``surface.frag`` (the shading modes of :data:`viewer.layers.SHADING_MODES`) — or, for
 read-back, ``surface_readback.geom`` / ``.frag``, which write each tessellated vertex into
 float32 targets.
