@@ -464,9 +464,18 @@ def test_helix_frames_match_an_ode_reference_and_the_analytic_rmf():
         dt = (d2 - (d2 @ unit) * unit) / s
         return -(r @ dt) * unit
 
-    with np.errstate(under="ignore"):  # scipy's RK45 computes nextafter(0) on its first step
-        solution = solve_ivp(rhs, (0, len(coeffs)), normal[0], t_eval=t, rtol=1e-11, atol=1e-12)
-    np.testing.assert_allclose(normal, solution.y.T, atol=1e-7)
+    # NB: the Hermite pieces are only C1, so T' (the right-hand side) jumps at every joint and
+    # one solve across them loses accuracy there; integrate segment by segment instead,
+    # restarting at each joint with the state carried over.
+    reference = np.empty_like(normal)
+    state = normal[0]
+    for k in range(len(coeffs)):
+        inside = (t >= k) & (t <= k + 1)
+        with np.errstate(under="ignore"):  # scipy's RK45 computes nextafter(0) on its first step
+            piece = solve_ivp(rhs, (k, k + 1), state, dense_output=True, rtol=1e-12, atol=1e-13, method="DOP853")
+        reference[inside] = piece.sol(t[inside]).T
+        state = piece.y[:, -1]
+    np.testing.assert_allclose(normal, reference, atol=1e-8)
 
     # Analytic RMF of the true helix: the normal turns against the Frenet normal by
     # φ = −τ·s, τ = pitch / (r² + pitch²), s = √(r² + pitch²)·θ. Compare up to the
