@@ -471,8 +471,9 @@ def test_helix_frames_match_an_ode_reference_and_the_analytic_rmf():
     state = normal[0]
     for k in range(len(coeffs)):
         inside = (t >= k) & (t <= k + 1)
-        with np.errstate(under="ignore"):  # scipy's RK45 computes nextafter(0) on its first step
-            piece = solve_ivp(rhs, (k, k + 1), state, dense_output=True, rtol=1e-12, atol=1e-13, method="DOP853")
+        with np.errstate(under="ignore"):  # scipy's solvers compute nextafter(0) on a first step
+            piece = solve_ivp(rhs, (k, k + 1), state, method="DOP853", dense_output=True,
+                              rtol=1e-12, atol=1e-13)
         reference[inside] = piece.sol(t[inside]).T
         state = piece.y[:, -1]
     np.testing.assert_allclose(normal, reference, atol=1e-8)
