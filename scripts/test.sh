@@ -4,14 +4,18 @@
 #  - .venv-reference with the PyPI `splines` package (same import name as ours, so it lives
 #    in its own virtualenv; tests drive it in a subprocess)
 #  - Xvfb and xdotool (apt-get) for the window tests, and a virtual display started here
-# Extra arguments go to pytest.
+# Extra arguments go to pytest. Installs are pinned by requirements/constraints.txt;
+# SPLINEVIEW_UNPINNED=1 bash scripts/test.sh tries the newest releases instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SPLINEVIEW_EXTRAS=test bash scripts/setup.sh
 if [ ! -x .venv-reference/bin/python ]; then
     "${PYTHON:-python3}" -m venv .venv-reference
 fi
-.venv-reference/bin/python -m pip install --disable-pip-version-check -q "splines==0.3.3" numpy
+pins=(-c requirements/constraints.txt)
+[ -n "${SPLINEVIEW_UNPINNED:-}" ] && pins=(--upgrade --upgrade-strategy eager)
+.venv-reference/bin/python -m pip install --disable-pip-version-check -q "${pins[@]}" \
+    "splines==0.3.3" numpy
 
 need_apt=()
 command -v Xvfb >/dev/null || need_apt+=(xvfb)

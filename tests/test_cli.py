@@ -63,7 +63,7 @@ def test_export_animate_basis_compare_write_their_files(tmp_path, keys_csv, caps
                  "--size", "120x90"]) == 0
     with Image.open(gif) as image:
         assert (image.n_frames, image.size) == (5, (120, 90))
-    assert "5/5" in capsys.readouterr().err          # the progress bar
+    assert capsys.readouterr().err == ""   # no progress bar when stderr is no terminal
     assert main(["basis", "kochanek-bartels", "--tension", "0.5", "--continuity", "-1",
                  "-o", str(basis), "--size", "400x300"]) == 0
     assert Image.open(basis).size == (400, 300)

@@ -323,9 +323,18 @@ def _default_output(path: str | None, suffix: str, extra: str = "") -> str:
     return f"{stem}{extra}{suffix}"
 
 
+def _not_a_folder(output: str, example: str) -> str:
+    """``output``, refused in words when it names a folder (``-o somedir``)."""
+    if os.path.isdir(output):
+        raise _UserError(f"{output}: that is a folder; name the file to write in it "
+                         f"(-o {os.path.join(output, example)})")
+    return output
+
+
 def _output(args: argparse.Namespace, suffix: str, extra: str = "") -> str:
     """The output file: ``-o``, or SCENE's name with the command's suffix; never SCENE."""
     output = args.output or _default_output(args.scene, suffix, extra)
+    _not_a_folder(output, _default_output(args.scene, suffix, extra))
     scene = args.scene
     if scene and os.path.exists(output) and os.path.exists(scene) and os.path.samefile(
             output, scene):
@@ -338,7 +347,21 @@ def _wrote(path: str, size: Sequence[int] | None = None) -> None:
     print(f"wrote {path}{detail}")
 
 
+def _image_output(path: str) -> str:
+    """``path``, refused before anything is drawn when no image can be written there."""
+    from PIL import Image
+
+    _not_a_folder(path, "picture.png")
+    suffix = Path(path).suffix.lower()
+    if suffix not in Image.registered_extensions():
+        what = f"'{suffix}' is no image type Pillow writes" if suffix else "no extension"
+        raise _UserError(f"{path}: {what}; name the image file .png, .jpg, ... "
+                         f"(-o {Path(path).with_suffix('.png')})")
+    return path
+
+
 def _save_image(image: Any, path: str) -> None:
+    _image_output(path)
     try:
         image.save(path)
     except ValueError as error:     # Pillow: unknown extension
@@ -352,7 +375,7 @@ def _save_image(image: Any, path: str) -> None:
 def _command_render(args: argparse.Namespace) -> int:
     from viewer.gl.renderer import render
 
-    output = _output(args, ".png")
+    output = _image_output(_output(args, ".png"))
     scene = _scene(args)
     _check_picture(args.size or scene.size, "--size" if args.size else "the scene's size")
     image = render(scene, args.size)
@@ -364,6 +387,8 @@ def _command_export(args: argparse.Namespace) -> int:
     from viewer.export.mesh import MESH_FORMATS, write_mesh
     from viewer.export.svg import write_svg
 
+    if args.output:
+        _not_a_folder(args.output, _default_output(args.scene, ".svg"))
     suffix = Path(args.output).suffix.lower() if args.output else ".svg"
     if suffix in MESH_FORMATS:
         output = _output(args, suffix)
@@ -398,7 +423,7 @@ def _command_animate(args: argparse.Namespace) -> int:
     output = _output(args, ".gif")
     scene = _scene(args)
     positions = animate(scene, output, frames=args.frames, fps=args.fps, size=args.size,
-                        progress=sys.stderr)
+                        progress=True)
     print(f"wrote {output} ({len(positions)} frames at {args.fps:g} fps)")
     return EXIT_OK
 
@@ -422,16 +447,17 @@ def _command_basis(args: argparse.Namespace) -> int:
             has = ", ".join(f"--{n}" for n in allowed) or "no parameters"
             raise _UserError(f"--{name}: the {args.kind} basis takes {has}")
         parameters[name] = value
+    output = _image_output(args.output or f"basis-{args.kind}.png")
     _check_picture(args.size or (800, 500), "--size")
     image = basis_plot(args.kind, args.size or (800, 500), **parameters)
-    _save_image(image, args.output or f"basis-{args.kind}.png")
+    _save_image(image, output)
     return EXIT_OK
 
 
 def _command_compare(args: argparse.Namespace) -> int:
     from viewer.export.plots import compare_image
 
-    output = _output(args, ".png", "-compare")
+    output = _image_output(_output(args, ".png", "-compare"))
     scene = _scene(args)
     panels = len(args.tensions or args.kinds or _kinds())
     columns = min(args.columns or 4, panels)  # NB: more columns than panels would be empty
@@ -478,7 +504,7 @@ def _command_window(args: argparse.Namespace) -> int:
         return EXIT_OK
     from viewer.gl.renderer import render
 
-    output = args.output or DEFAULT_WINDOW_OUTPUT
+    output = _image_output(args.output or DEFAULT_WINDOW_OUTPUT)
     if args.scene and os.path.exists(output) and os.path.exists(args.scene) and (
             os.path.samefile(output, args.scene)):
         raise _UserError(f"{output}: that is the SCENE being read; name the output with -o")
@@ -598,6 +624,17 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     return parser, window
 
 
+def _mistyped_command(word: str, commands: set[str]) -> str | None:
+    """The command ``word`` looks like a typo of, when it cannot be a SCENE (no such file,
+    no suffix, no folder in it): ``rendr`` → ``render``."""
+    import difflib
+
+    if word.startswith("-") or os.path.exists(word) or Path(word).suffix or os.sep in word:
+        return None
+    close = difflib.get_close_matches(word.lower(), sorted(commands), n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (0, 1 for ``check``, 2 user error).
 
@@ -616,6 +653,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if isinstance(action, argparse._SubParsersAction) for name in action.choices}
     if arguments and (arguments[0] in commands or arguments[0] in ("-h", "--help")):
         args = parser.parse_args(_join_negative_values(arguments, parser))
+    elif arguments and (guess := _mistyped_command(arguments[0], commands)):
+        print(f"splineview: error: unknown command {arguments[0]!r}; did you mean {guess!r}? "
+              f"(commands: {', '.join(sorted(commands))}; usage: splineview --help)",
+              file=sys.stderr)
+        return EXIT_USAGE
     else:
         args = window.parse_args(_join_negative_values(arguments, window))
     try:

@@ -51,6 +51,7 @@ __all__ = [
 ]
 
 EXIT_OK, EXIT_USAGE = 0, 2
+FORCE_HELP = "replace the default output file if it exists (-o naming a file replaces it anyway)"
 
 
 # -- argument types ----------------------------------------------------------------------------
@@ -148,6 +149,7 @@ def add_parsers(subcommands: Any) -> None:
     )
     fit.add_argument("--tension", type=float, default=0.0, help="cardinal tension (default 0)")
     fit.add_argument("-o", "--output", help="scene file (default: POINTS with .json)")
+    fit.add_argument("--force", action="store_true", help=FORCE_HELP)
     fit.set_defaults(run=command_fit)
 
     simplify = subcommands.add_parser(
@@ -168,6 +170,7 @@ def add_parsers(subcommands: Any) -> None:
         "else bezier)",
     )
     simplify.add_argument("-o", "--output", help="scene file (default SCENE-simplified.json)")
+    simplify.add_argument("--force", action="store_true", help=FORCE_HELP)
     simplify.set_defaults(run=command_simplify)
 
     imported = subcommands.add_parser(
@@ -186,6 +189,7 @@ def add_parsers(subcommands: Any) -> None:
         help="arcs become cubics within this many pixels (default 0.01)",
     )
     imported.add_argument("-o", "--output", help="scene file (default: DRAWING with .json)")
+    imported.add_argument("--force", action="store_true", help=FORCE_HELP)
     imported.set_defaults(run=command_import)
 
     trace = subcommands.add_parser(
@@ -226,17 +230,28 @@ def add_parsers(subcommands: Any) -> None:
         help="turns sharper than this are corners (default 45; 'none': no corners)",
     )
     trace.add_argument("-o", "--output", help="scene file (default: IMAGE with .json)")
+    trace.add_argument("--force", action="store_true", help=FORCE_HELP)
     trace.set_defaults(run=command_trace)
 
 
 # -- the handlers ------------------------------------------------------------------------------
 
 
-def _output(given: str | None, source: str, default_suffix: str) -> str:
-    """``-o``, or the input's name with ``default_suffix``; never the input itself."""
+def _output(given: str | None, source: str, default_suffix: str, force: bool = False) -> str:
+    """``-o``, or the input's name with ``default_suffix``; never the input itself.
+
+    A default output that exists already is refused unless ``force``: only ``-o`` naming
+    the file, or ``--force``, replaces one.
+    """
     output = given or str(Path(source).with_suffix("")) + default_suffix
+    if os.path.isdir(output):
+        raise ValueError(f"{output}: that is a folder; name the scene file to write in it "
+                         f"(-o {os.path.join(output, Path(source).stem + '.json')})")
     if os.path.exists(output) and os.path.exists(source) and os.path.samefile(output, source):
         raise ValueError(f"{output}: that is the file being read; name the output with -o")
+    if not given and not force and os.path.lexists(output):
+        raise ValueError(f"{output} exists already; pass --force to replace it (or name the "
+                         "output with -o)")
     if Path(output).suffix.lower() != ".json":
         raise ValueError(f"{output}: scenes are written as JSON; name the output file .json")
     return output
@@ -248,7 +263,7 @@ def command_fit(args: argparse.Namespace) -> int:
     from viewer.scene import Scene
     from viewer.scene.points import load_points
 
-    output = _output(args.output, args.points, ".json")
+    output = _output(args.output, args.points, ".json", args.force)
     points = load_points(args.points)
     try:
         curve = splines.fit(
@@ -303,7 +318,7 @@ def command_simplify(args: argparse.Namespace) -> int:
     """``splineview simplify SCENE --tolerance T``: every curve with fewer keys."""
     from viewer.app.cli import load_scene
 
-    output = _output(args.output, args.scene, "-simplified.json")
+    output = _output(args.output, args.scene, "-simplified.json", args.force)
     scene = load_scene(args.scene)
     before = sum(len(spec.points) for spec in scene.curves)
     curves = [
@@ -324,7 +339,7 @@ def command_import(args: argparse.Namespace) -> int:
     """``splineview import DRAWING.svg``: the drawing's paths and shapes as a scene."""
     from viewer.scene.svg_import import ARC_TOLERANCE_PX, scene_from_svg
 
-    output = _output(args.output, args.drawing, ".json")
+    output = _output(args.output, args.drawing, ".json", args.force)
     if Path(args.drawing).suffix.lower() == ".bpt":
         return _import_patches(args, output)
     tolerance = ARC_TOLERANCE_PX if args.arc_tolerance is None else args.arc_tolerance
@@ -373,7 +388,7 @@ def command_trace(args: argparse.Namespace) -> int:
     """``splineview trace IMAGE``: the outlines of the ink as fitted curves."""
     from viewer.scene.trace import scene_from_image
 
-    output = _output(args.output, args.image, ".json")
+    output = _output(args.output, args.image, ".json", args.force)
     scene = scene_from_image(
         args.image,
         tolerance=args.tolerance,

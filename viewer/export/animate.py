@@ -255,6 +255,23 @@ def write_frames(frames: list[Image.Image], path: str, fps: float) -> None:
     raise ValueError(f"{path}: expected a .gif or .mp4 file name")
 
 
+def _check_writable(target: str) -> None:
+    """Refuse, before any frame is drawn, a path no file can be written to."""
+    import tempfile
+
+    if os.path.isdir(target):
+        raise ValueError(f"{target}: that is a folder; name the file to write in it "
+                         f"(-o {os.path.join(target, 'animation.gif')})")
+    folder = os.path.dirname(os.path.abspath(target))
+    try:
+        # NB: a real file, not os.access(): access() says yes to root on any folder.
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".splineview-", suffix=".probe"):
+            pass
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ValueError(f"{target}: cannot write there ({folder}: {reason})") from None
+
+
 def animate(
     scene: Any,
     path: str | os.PathLike[str],
@@ -279,7 +296,8 @@ def animate(
     size : (width, height), optional
         Image size (default ``scene.size``).
     progress : text stream, True or None
-        Where the progress bar goes: ``True`` for ``sys.stderr``, None for nowhere.
+        Where the progress bar goes: ``True`` for ``sys.stderr`` when it is a terminal
+        (nowhere otherwise), None for nowhere, or any text stream.
 
     Returns
     -------
@@ -289,7 +307,8 @@ def animate(
     Raises
     ------
     ValueError
-        Bad ``frames``/``fps``/``path`` suffix, or an invalid curve.
+        Bad ``frames``/``fps``/``path`` suffix, a ``path`` that cannot be written (checked
+        before any frame is drawn), or an invalid curve.
     viewer.gl.context.GLUnavailableError
         No OpenGL context for the render.
 
@@ -316,12 +335,15 @@ def animate(
         raise ValueError(f"{target}: expected a .gif or .mp4 file name")
     if suffix == ".mp4":
         _mp4_writer()     # before the work: fail early when no video writer is installed
+    _check_writable(target)
     curve = _animated_curve(scene)
     _, positions, tangents = marker_stops(curve, frames)
     image_size = tuple(int(v) for v in (scene.size if size is None else size))
     centres, angles = marker_pixels(scene, positions, tangents, image_size)
     base = render(scene, image_size)
-    stream = sys.stderr if progress is True else (progress or None)
+    # NB: a bar redrawn with "\r" is for eyes: written to a log or a pipe it is noise.
+    stream = (sys.stderr if sys.stderr.isatty() else None) if progress is True else (
+        progress or None)
     bar = ProgressBar(len(positions), stream, label=f"{os.path.basename(target)}")
     images = []
     for centre, angle in zip(centres, angles, strict=True):

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 
 import numpy as np
 
@@ -224,14 +225,34 @@ def _grey_image(source: str) -> np.ndarray:
                 top = 65535.0 if image.mode.startswith("I;16") else max(float(grey.max()), 1.0)
                 return np.clip(grey / top, 0.0, 1.0)
             rgba = np.asarray(image.convert("RGBA"), dtype=np.float64) / 255.0
-    except (UnidentifiedImageError, OSError, ValueError) as error:
-        raise SceneError(source, "", f"not an image PIL can read ({error})") from None
+    except UnidentifiedImageError:
+        kind = _first_bytes_are(data)
+        raise SceneError(source, "", f"not an image: Pillow recognises none of its image "
+                         f"formats in it ({kind})") from None
+    except (OSError, ValueError) as error:
+        # NB: Pillow read it from memory, so its messages name "<_io.BytesIO object at
+        # 0x...>", not the file: say "the file" instead.
+        said = re.sub(r"<_io\.BytesIO object at 0x[0-9a-fA-F]+>", "the file", str(error))
+        raise SceneError(source, "", f"not a readable image: Pillow says: {said}") from None
     except LimitError as error:
         raise SceneError(source, "", str(error)) from None
     # ITU-R BT.601 luma, composited over white paper.
     luma = rgba[..., :3] @ np.array([0.299, 0.587, 0.114])
     alpha = rgba[..., 3]
     return luma * alpha + (1.0 - alpha)
+
+
+def _first_bytes_are(data: bytes) -> str:
+    """What a file that is no image starts with, in words (for the error message)."""
+    if not data:
+        return "the file is empty"
+    head = data[:64]
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        return f"it starts with the bytes {head[:8].hex(' ')}"
+    first = text.strip().splitlines()[0][:30] if text.strip() else ""
+    return f"it is text starting {first!r}" if first else "it is blank text"
 
 
 def _skimage(module: str):
