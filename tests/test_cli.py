@@ -83,7 +83,7 @@ def test_check_exit_codes(capsys):
     (["render", str(DATA / "bad_scenes" / "coordinate_nan.json")],
      "curves[0].points[1][1]: expected a finite number, got NaN"),
     (["render", "-o", "/nonexistent-folder/x.png"], "No such file or directory"),
-    (["render", "-o", "{tmp}/x.unknown"], "cannot write an image of this type"),
+    (["render", "-o", "{tmp}/x.unknown"], "x.unknown: '.unknown' is no image type Pillow"),
     (["basis", "bezier", "--tension", "0.5"], "--tension: the bezier basis takes no parameters"),
     (["render", str(DATA / "hermite.json"), "--kind", "natural"], "--kind is for points files"),
     (["animate", str(DATA / "hermite.json"), "-o", "{tmp}/x.png"], "expected a .gif or .mp4"),

@@ -163,7 +163,7 @@ def test_the_scene_files_are_valid_json_scenes(circle_csv, tmp_path):
         (["simplify", "{csv}"], "the following arguments are required: --tolerance"),
         (["import", "missing.svg"], "missing.svg: cannot read"),
         (["import", "{csv}"], "not valid XML"),
-        (["trace", "{csv}"], "not an image PIL can read"),
+        (["trace", "{csv}"], "not an image: Pillow recognises none of its image formats"),
         (["trace", "{png}", "--threshold", "1.5"], "expected a grey level in (0, 1)"),
         (["trace", "{png}", "--corner-angle", "200"], "expected degrees in (0, 180)"),
     ],

@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import io
 import math
+import re
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from dataclasses import replace
 from pathlib import Path
@@ -366,3 +369,111 @@ def test_a_drawing_moved_two_pixels_is_caught():
 def test_there_are_real_files_to_test():
     require(MPL_IMAGES is not None, "matplotlib (its SVG icons) is missing")
     assert len(real_svgs()) >= 8
+
+
+# -- matplotlib's own SVGs (issue 17) -----------------------------------------------------
+
+
+def _matplotlib_svg(path, *, text="a title with spaces", dashed=True, hatch=True):
+    """A figure written by matplotlib's SVG backend: text with spaces (a `<path>` with no
+    `d` for the space glyph), a dashed translucent line, a hatched translucent fill."""
+    import matplotlib
+
+    matplotlib.use("svg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1, 2], [0, 1, 0], "--" if dashed else "-", alpha=0.5, color="#1f77b4")
+    if hatch:
+        ax.fill_between([0, 1, 2], [0, 0.5, 0], alpha=0.3, hatch="//")
+    ax.set_title(text)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _count_in_xml(path):
+    """Independently of the importer: the drawn shapes' fills, dashes and pattern fills the
+    file declares, from its XML and CSS ``style`` attributes, inherited down the groups
+    (``<use>`` of a glyph counts as the shape it draws)."""
+    import xml.etree.ElementTree as ET
+
+    ns = "{http://www.w3.org/2000/svg}"
+    inherited_keys = ("fill", "stroke", "stroke-dasharray")
+
+    def looks(element, parent):
+        found = {k: v for k, v in parent.items()}
+        found.update({k: v for k, v in element.attrib.items() if k in inherited_keys})
+        for item in element.attrib.get("style", "").split(";"):
+            if ":" in item:
+                key, value = (part.strip() for part in item.split(":", 1))
+                if key in inherited_keys:
+                    found[key] = value
+        return found
+
+    counts = {"fill": 0, "hatch": 0, "dash pattern": 0}
+    root = ET.parse(path).getroot()
+    empty = {f"#{e.get('id')}" for e in root.iter(f"{ns}path") if not e.get("d")}
+    href = ("{http://www.w3.org/1999/xlink}href", "href")
+
+    def walk(element, parent):
+        if element.tag in (f"{ns}defs", f"{ns}clipPath", f"{ns}pattern"):
+            return
+        mine = looks(element, parent)
+        draws = element.tag in (f"{ns}path", f"{ns}rect") and element.get("d", "x") or (
+            element.tag == f"{ns}use" and not any(element.get(h) in empty for h in href))
+        if draws:
+            fill = mine.get("fill", "black")  # SVG's initial fill is black
+            if fill.startswith("url("):
+                counts["hatch"] += 1
+            elif fill != "none":
+                counts["fill"] += 1
+            if mine.get("stroke-dasharray", "none") != "none" and (
+                    mine.get("stroke", "none") != "none"):
+                counts["dash pattern"] += 1
+        for child in element:
+            walk(child, mine)
+
+    walk(root, {})
+    return counts, None
+
+
+def test_a_matplotlib_svg_with_spaced_text_imports(tmp_path):
+    path = tmp_path / "figure.svg"
+    _matplotlib_svg(path)
+    assert re.search(rb"<path [^>]*id=\"[^\"]+\"[^>]*/>", path.read_bytes())  # a path without d
+    dropped: dict[str, int] = {}
+    scene = scene_from_svg(path, dropped=dropped)
+    assert scene.curves
+    # The dashed line comes in with its colour and its stroke-opacity (alpha 0.5).
+    assert any(spec.color == "#1f77b47f" or spec.color == "#1f77b480" for spec in scene.curves)
+    expected, _ = _count_in_xml(path)
+    assert dropped == {k: v for k, v in expected.items() if v}
+    assert dropped["hatch"] == 1 and dropped["dash pattern"] == 1
+
+
+def test_import_says_what_it_dropped_in_one_line(tmp_path):
+    path = tmp_path / "figure.svg"
+    _matplotlib_svg(path)
+    result = subprocess.run([sys.executable, "-m", "viewer", "import", str(path)], cwd=tmp_path,
+                            capture_output=True, text=True, check=False, timeout=120)
+    assert result.returncode == 0, result.stderr
+    expected, _ = _count_in_xml(path)
+    words = {"fill": "fills", "hatch": "hatches", "dash pattern": "dash patterns"}
+    summary = ", ".join(f"{n} {k if n == 1 else words[k]}" for k, n in expected.items() if n)
+    assert result.stderr.splitlines() == [
+        f"splineview: note: {path}: dropped (curves show strokes only): {summary}"]
+    assert Scene.load(tmp_path / "figure.json").curves
+
+
+def test_a_plain_drawing_drops_nothing(tmp_path):
+    path = tmp_path / "plain.svg"
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40">'
+                    '<path d="M 0 0 L 30 30" stroke="red" stroke-opacity="0.5" fill="none"/>'
+                    '<path id="space"/></svg>')
+    dropped: dict[str, int] = {}
+    (spec,) = scene_from_svg(path, dropped=dropped).curves
+    assert dropped == {} and spec.color == "#ff00007f"
+    group = ('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40">'
+             '<g opacity="0.5"><path d="M 0 0 L 30 30" stroke="red" fill="none"/></g></svg>')
+    scene_from_svg(group, dropped=dropped)
+    assert dropped == {"opacity": 1}

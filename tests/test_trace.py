@@ -154,7 +154,8 @@ def test_errors_name_the_file(tmp_path, pixels, options, message):
 def test_not_an_image(tmp_path):
     path = tmp_path / "text.png"
     path.write_text("hello")
-    with pytest.raises(SceneError, match="not an image PIL can read"):
+    with pytest.raises(SceneError, match="not an image: Pillow recognises none of its image "
+                       r"formats in it \(it is text starting 'hello'\)"):
         scene_from_image(path)
     with pytest.raises(SceneError, match="cannot read"):
         scene_from_image(tmp_path / "missing.png")

@@ -337,14 +337,19 @@ def command_simplify(args: argparse.Namespace) -> int:
 
 def command_import(args: argparse.Namespace) -> int:
     """``splineview import DRAWING.svg``: the drawing's paths and shapes as a scene."""
-    from viewer.scene.svg_import import ARC_TOLERANCE_PX, scene_from_svg
+    from viewer.scene.svg_import import ARC_TOLERANCE_PX, dropped_summary, scene_from_svg
 
     output = _output(args.output, args.drawing, ".json", args.force)
     if Path(args.drawing).suffix.lower() == ".bpt":
         return _import_patches(args, output)
     tolerance = ARC_TOLERANCE_PX if args.arc_tolerance is None else args.arc_tolerance
-    scene = scene_from_svg(args.drawing, size=args.size, arc_tolerance=tolerance)
+    dropped: dict[str, int] = {}
+    scene = scene_from_svg(args.drawing, size=args.size, arc_tolerance=tolerance,
+                           dropped=dropped)
     scene.save(output)
+    if dropped_summary(dropped):
+        print(f"splineview: note: {args.drawing}: dropped (curves show strokes only): "
+              f"{dropped_summary(dropped)}", file=sys.stderr)
     keys = sum(len(spec.points) for spec in scene.curves)
     print(
         f"wrote {output}: {len(scene.curves)} Bezier curve{'s' * (len(scene.curves) != 1)}, "

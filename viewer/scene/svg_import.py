@@ -59,7 +59,7 @@ from viewer.scene.model import (
     read_limited,
 )
 
-__all__ = ["ARC_TOLERANCE_PX", "scene_from_svg", "subpaths_from_svg"]
+__all__ = ["ARC_TOLERANCE_PX", "dropped_summary", "scene_from_svg", "subpaths_from_svg"]
 
 #: Largest distance, in pixels of the picture, between an arc and the cubics replacing it.
 ARC_TOLERANCE_PX = 0.01
@@ -67,6 +67,7 @@ ARC_TOLERANCE_PX = 0.01
 #: Widest a curve may be drawn (``CurveSpec.width`` is in (0, 1000]).
 _MAX_WIDTH = 1000.0
 _FILL_ONLY_WIDTH = 1.0
+_SVG_NS = "http://www.w3.org/2000/svg"
 
 
 def scene_from_svg(
@@ -75,6 +76,7 @@ def scene_from_svg(
     size: Sequence[int] | None = None,
     arc_tolerance: float = ARC_TOLERANCE_PX,
     overlays: Overlays | None = None,
+    dropped: dict[str, int] | None = None,
 ) -> Scene:
     """A 2D scene of the drawing in an SVG file (or SVG text).
 
@@ -90,6 +92,9 @@ def scene_from_svg(
         Pixels (of the SVG's own size) within which arcs are replaced by cubics.
     overlays : Overlays, optional
         Default: none (no control points or control graphs), as a browser shows it.
+    dropped : dict, optional
+        Filled with what the curves cannot show, counted per element: ``"fill"``,
+        ``"hatch"``, ``"dash pattern"``, ``"opacity"`` (:func:`dropped_summary` words it).
 
     Returns
     -------
@@ -129,10 +134,15 @@ def scene_from_svg(
     scale = min(picture[0] / width, picture[1] / height)  # what fit_bounds does ("meet")
     curves = []
     background = "#ffffff"
+    counted: set[int] = set()
     for element, pieces, closed in subpaths_from_svg(svg, arc_tolerance):
         if pieces is None:  # the background of one of our own files
             background = element
             continue
+        if dropped is not None and id(element) not in counted:
+            counted.add(id(element))
+            for what in _drops(element):
+                dropped[what] = dropped.get(what, 0) + 1
         keys = np.concatenate([pieces[0, :1], pieces[:, 1:].reshape(-1, 2)])
         if closed:
             keys = keys[:-1]
@@ -209,6 +219,7 @@ def _parse(path_or_text):
         except OSError as error:
             raise SceneError(source, "", f"cannot read: {error.strerror}") from None
     try:
+        data = _with_every_path_d(data)
         svg = se.SVG.parse(io.BytesIO(data), reify=True, ppi=96.0)
     except ET.ParseError as error:
         line, column = error.position
@@ -218,6 +229,65 @@ def _parse(path_or_text):
     if not isinstance(svg, se.SVG):
         raise SceneError(source, "", "no <svg> element")
     return source, svg
+
+
+def _with_every_path_d(data: bytes) -> bytes:
+    """The SVG with ``d=""`` on each ``<path>`` that has no ``d`` (SVG allows it: nothing is
+    drawn; matplotlib writes one for the space of a text); svgelements fails on them."""
+    import xml.etree.ElementTree as ET
+
+    if b"<path" not in data:
+        return data
+    root = ET.fromstring(data)
+    bare = [e for e in root.iter(f"{{{_SVG_NS}}}path") if "d" not in e.attrib]
+    bare += [e for e in root.iter("path") if "d" not in e.attrib]
+    if not bare:
+        return data
+    for element in bare:
+        element.set("d", "")
+    ET.register_namespace("", _SVG_NS)
+    ET.register_namespace("xlink", "http://www.w3.org/1999/xlink")
+    return ET.tostring(root)
+
+
+def _drops(element) -> list[str]:
+    """What of a drawn element's looks a curve cannot show (the import keeps the stroke's
+    colour, its opacity and width): a fill, a hatch (a pattern fill), a dash pattern, the
+    element's own ``opacity``."""
+    values = element.values
+    lost = []
+    fill = str(values.get("fill", "")).strip()
+    if fill.startswith("url("):
+        lost.append("hatch")
+    elif element.fill is not None and element.fill.value is not None:
+        lost.append("fill")
+    dashes = str(values.get("stroke-dasharray", "none")).strip()
+    if dashes not in ("", "none") and element.stroke is not None and (
+            element.stroke.value is not None):
+        lost.append("dash pattern")
+    try:
+        if float(values.get("opacity", 1.0)) < 1.0:
+            lost.append("opacity")
+    except (TypeError, ValueError):
+        pass
+    return lost
+
+
+#: How ``dropped`` counts read in words: one of each, many of each.
+DROPPED_WORDS = {"fill": "fills", "hatch": "hatches", "dash pattern": "dash patterns",
+                 "opacity": "opacities"}
+
+
+def dropped_summary(dropped: dict[str, int]) -> str:
+    """``{"fill": 3, "dash pattern": 2}`` → ``"3 fills, 2 dash patterns"`` ('' for none).
+
+    Examples
+    --------
+    >>> dropped_summary({"fill": 3, "dash pattern": 1, "hatch": 0})
+    '3 fills, 1 dash pattern'
+    """
+    return ", ".join(f"{n} {word if n == 1 else DROPPED_WORDS.get(word, word + 's')}"
+                     for word, n in dropped.items() if n)
 
 
 def _drawn(element) -> bool:
