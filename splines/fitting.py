@@ -160,7 +160,8 @@ def simplify(curve: Curve, tolerance: float, *, kind: str | None = None) -> Curv
     refitted with :func:`fit` to ``0.95 · tolerance``; the distance to the new curve is
     1-Lipschitz along the old one, so samples ``tolerance / 10`` apart bound it between
     them too. Joints where the curve has a corner (G0) stay corners. If the refit has no
-    fewer keys, a copy of ``curve`` itself comes back.
+    fewer keys (in any kind), misses the tolerance, or cannot be made (a degenerate curve),
+    a copy of ``curve`` itself comes back: never more keys than it had.
 
     Parameters
     ----------
@@ -202,12 +203,17 @@ def simplify(curve: Curve, tolerance: float, *, kind: str | None = None) -> Curv
     if closed:
         samples = samples[:-1]
         corners = corners[corners < len(samples)]
-    pts, kept = _distinct_points(samples, closed, return_index=True)
-    corners = np.unique(np.searchsorted(kept, corners).clip(0, len(pts) - 1))
-    result = _fit(pts, kind, tolerance - spacing / 2.0, closed, corners, 32, tension)
-    if len(result.points) >= len(curve.points) and kind == curve.kind:
-        same = copy.copy(curve)
-        same.fit_deviation = 0.0
+    same = copy.copy(curve)
+    same.fit_deviation = 0.0
+    try:
+        pts, kept = _distinct_points(samples, closed, return_index=True)
+        corners = np.unique(np.searchsorted(kept, corners).clip(0, len(pts) - 1))
+        result = _fit(pts, kind, tolerance - spacing / 2.0, closed, corners, 32, tension)
+    except ValueError:
+        # NB: a curve the fit cannot take (its samples collapse to too few distinct
+        # points: a tiny or degenerate curve) is already as simple as it gets.
+        return same
+    if len(result.points) >= len(curve.points) or not result.fit_deviation <= tolerance:
         return same
     return result
 

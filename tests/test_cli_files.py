@@ -163,3 +163,63 @@ def test_animate_progress_bar_only_on_a_terminal(tmp_path):
     assert b"a.gif [" in seen and b"] 4/4" in seen
     with Image.open(tmp_path / "a.gif") as image:
         assert image.n_frames == 4
+
+
+def _glyph_outline(tmp_path: Path) -> tuple[Path, np.ndarray]:
+    """The outer contour of DejaVu Serif Italic "&" (matplotlib's bundled font), 1000 units."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
+
+    path = TextPath((0, 0), "&", size=1000,
+                    prop=FontProperties(family="DejaVu Serif", style="italic"))
+    outline = max(path.to_polygons(closed_only=True), key=len)[:-1]
+    csv = tmp_path / "amp.csv"
+    np.savetxt(csv, outline, delimiter=",")
+    return csv, outline
+
+
+def _measured_deviation(points: np.ndarray, scene_file: Path) -> float:
+    """Largest distance from a point to the fitted curve, by dense sampling (independent of
+    the fit's own bookkeeping) refined to the nearest sample's chord."""
+    from viewer.scene import Scene
+
+    (spec,) = Scene.load(scene_file).curves
+    curve = spec.to_curve()
+    dense = curve.sample(per_segment=400)
+    distances = np.sqrt(((points[:, None, :] - dense[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    return float(distances.max())
+
+
+@pytest.mark.parametrize("kind", ["bezier", "catmull-rom", "cardinal", "b-spline"])
+def test_fit_of_a_glyph_reports_its_true_deviation_or_fails(tmp_path, kind):
+    csv, outline = _glyph_outline(tmp_path)
+    result = run("fit", csv, "--closed", "--kind", kind, "--tolerance", "2",
+                 "-o", tmp_path / "amp.json")
+    if result.returncode == 0:
+        reported = float(result.stdout.split("deviation ")[1].split(" ")[0])
+        measured = _measured_deviation(outline, tmp_path / "amp.json")
+        assert measured <= 2.0 + 1e-6
+        assert abs(reported - measured) <= 0.01 * 2.0, (reported, measured)
+    else:
+        message = one_error_line(result)
+        assert message.startswith(f"{csv}: the {kind} fit misses --tolerance 2: a point is ")
+        assert not (tmp_path / "amp.json").exists()
+    if kind == "bezier":
+        assert result.returncode == 0, result.stderr
+
+
+def test_simplify_never_adds_keys_and_keeps_what_it_cannot_improve(tmp_path):
+    rng = np.random.default_rng(17)
+    walk = np.cumsum(rng.normal(size=(42, 2)) * 20, axis=0)
+    scene = {"version": 1, "curves": [
+        {"kind": "kochanek-bartels", "points": walk.tolist(), "tension": 0.3, "bias": -0.2},
+        {"kind": "catmull-rom", "points": [[0, 0], [1e-9, 0], [1, 1]]}]}
+    (tmp_path / "walk.json").write_text(json.dumps(scene))
+    result = run("simplify", "walk.json", "--tolerance", "0.5", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    out = json.loads((tmp_path / "walk-simplified.json").read_text())
+    for before, after in zip(scene["curves"], out["curves"], strict=True):
+        assert len(after["points"]) <= len(before["points"])
+    # Kept as it was, every field: the tension and bias too.
+    assert out["curves"][0]["kind"] == "kochanek-bartels"
+    assert out["curves"][0]["tension"] == 0.3 and out["curves"][0]["bias"] == -0.2

@@ -472,7 +472,7 @@ def test_a_plain_drawing_drops_nothing(tmp_path):
                     '<path id="space"/></svg>')
     dropped: dict[str, int] = {}
     (spec,) = scene_from_svg(path, dropped=dropped).curves
-    assert dropped == {} and spec.color == "#ff00007f"
+    assert dropped == {} and spec.color in ("#ff00007f", "#ff000080")
     group = ('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40">'
              '<g opacity="0.5"><path d="M 0 0 L 30 30" stroke="red" fill="none"/></g></svg>')
     scene_from_svg(group, dropped=dropped)

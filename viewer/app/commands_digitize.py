@@ -276,6 +276,11 @@ def command_fit(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise ValueError(f"{args.points}: {error}") from None
+    if not curve.fit_deviation <= args.tolerance:
+        raise ValueError(
+            f"{args.points}: the {curve.kind} fit misses --tolerance {args.tolerance:g}: a point "
+            f"is {curve.fit_deviation:.3g} from the curve; nothing written (a larger "
+            "--tolerance, or --kind bezier, fits closer)")
     extra = {"tension": args.tension} if args.kind == "cardinal" else {}
     scene = Scene.from_points(
         curve.points, kind=curve.kind, closed=curve.closed, source=args.points, **extra
@@ -290,12 +295,17 @@ def command_fit(args: argparse.Namespace) -> int:
 
 def _simplified_spec(spec: Any, tolerance: float, kind: str | None, where: str) -> Any:
     """The spec of ``spec``'s curve simplified: same looks, the new kind's fields only."""
+    import numpy as np
+
     import splines
 
+    original = spec.to_curve()
     try:
-        curve = splines.simplify(spec.to_curve(), tolerance, kind=kind)
+        curve = splines.simplify(original, tolerance, kind=kind)
     except ValueError as error:
         raise ValueError(f"{where}: {error}") from None
+    if curve.kind == original.kind and np.array_equal(curve.points, original.points):
+        return spec  # nothing simpler within the tolerance: the curve as it was, every field
     return replace(
         spec,
         kind=curve.kind,
