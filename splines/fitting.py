@@ -39,9 +39,14 @@ uneven keys poorly), a little denser where the curve bends. At a corner a B-spli
 a triple key (an exact corner between two straight bits); an interpolating kind gets
 its key on the corner and two close neighbours.
 
-The deviation that is reported (``curve.fit_deviation``) is the largest distance from
-an input point to the curve point at its fitted parameter: an upper bound on the
-distance from that point to the curve.
+Before any of this, an edge of the input more than three times as long as the median
+spacing (five for Bezier) — a straight stretch of a font outline or polygon, given by its
+two ends — is filled in along its chord at the median spacing, so that the curve follows it
+rather than only passing near its ends.
+
+The deviation that is reported (``curve.fit_deviation``) is the largest distance from a
+given point to the curve: from the nearest of 32 samples per segment, refined by Newton
+steps along the curve.
 
 References
 ----------
@@ -118,8 +123,7 @@ def fit(
     -------
     Curve
         Of the requested kind, with the attribute ``fit_deviation`` (float): the largest
-        distance from an input point to the curve at that point's fitted parameter, an
-        upper bound on its distance to the curve. It is at most ``tolerance`` except for
+        distance from a given point to the curve. It is at most ``tolerance`` except for
         the non-Bezier kinds in pathological input, where it says what was reached.
 
     Examples
@@ -144,13 +148,17 @@ def fit(
     tension = _validate.scalar(tension, "tension")
     if tension != 0.0 and kind != "cardinal":
         raise ValueError(f'tension: only used with kind="cardinal", not {kind!r}')
-    pts = _distinct_points(points, bool(closed))
+    given = _distinct_points(points, bool(closed))
+    pts = _fill_long_edges(given, bool(closed), _LONG_EDGE[kind])
     corners = (
         np.zeros(0, dtype=np.intp)
         if corner_angle is None
         else _find_corners(pts, bool(closed), _SUPPORT * tolerance, np.radians(corner_angle))
     )
-    return _fit(pts, kind, tolerance, bool(closed), corners, iterations, tension)
+    curve = _fit(pts, kind, tolerance, bool(closed), corners, iterations, tension)
+    with np.errstate(under="ignore"):
+        curve.fit_deviation = float(_distances_to(curve, given).max())
+    return curve
 
 
 def simplify(curve: Curve, tolerance: float, *, kind: str | None = None) -> Curve:
@@ -261,6 +269,75 @@ def _distinct_points(points: ArrayLike, closed: bool, return_index: bool = False
         )
     distinct = np.ascontiguousarray(pts[index])
     return (distinct, index) if return_index else distinct
+
+
+#: An edge longer than this many times the median spacing of the points is a straight
+#: stretch of the outline (font outlines and polygons give only its two ends). NB: the
+#: linear kinds need it sooner: least squares leaves their keys between sparse points
+#: free (loops, spikes far out), where a Bezier piece's handles are bounded by its points
+#: and it only bulges; filling in smooth but unevenly sampled data (a cubic sampled evenly
+#: in x, 4× sparser where it is steep) would cost a Bezier fit pieces for nothing.
+_LONG_EDGE = {"bezier": 5.0, "catmull-rom": 3.0, "cardinal": 3.0, "b-spline": 3.0}
+
+
+def _fill_long_edges(pts: np.ndarray, closed: bool, ratio: float = 3.0) -> np.ndarray:
+    """The points with the long edges (over ``ratio`` times the median spacing) filled in
+    along their chord at the median spacing.
+
+    NB: a fit only answers to its points; where an outline gives a straight stretch as
+    its two end points alone, the curve between them is free to wander. Filled in, it
+    must follow the edge too. Evenly sampled input is returned as it is.
+
+    Examples
+    --------
+    >>> _fill_long_edges(np.array([[0.0, 0], [1, 0], [2, 0], [10, 0]]), False)[:, 0].tolist()
+    [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]
+    """
+    ring = np.vstack([pts, pts[:1]]) if closed else pts
+    edges = np.diff(ring, axis=0)
+    lengths = np.linalg.norm(edges, axis=1)
+    spacing = float(np.median(lengths))
+    parts = np.where(lengths > ratio * spacing, np.ceil(lengths / spacing), 1.0)
+    parts = parts.astype(np.intp)
+    if (parts == 1).all():
+        return pts
+    edge = np.repeat(np.arange(len(edges)), parts)
+    first = np.repeat(np.cumsum(parts) - parts, parts)
+    fraction = (np.arange(len(edge)) - first) / parts[edge]
+    filled = ring[edge] + fraction[:, None] * edges[edge]
+    return filled if closed else np.vstack([filled, ring[-1:]])
+
+
+def _distances_to(curve: Curve, points: np.ndarray) -> np.ndarray:
+    """Distance from each point to ``curve``: the nearest of a dense sampling, refined by a
+    ternary search over the sample steps on either side of it (robust at corners, where a
+    Newton step oscillates across the joint)."""
+    per_segment = 32
+    t_grid = np.linspace(0.0, curve.segments, curve.segments * per_segment + 1)
+    samples = curve.evaluate(t_grid)
+    nearest = np.empty(len(points), dtype=np.intp)
+    best = np.empty(len(points))
+    chunk = max(1, (1 << 22) // max(len(samples), 1))
+    for start in range(0, len(points), chunk):  # NB: bounded memory, not a loop per point
+        block = points[start : start + chunk]
+        squared = ((block[:, None, :] - samples[None, :, :]) ** 2).sum(axis=2)
+        nearest[start : start + chunk] = squared.argmin(axis=1)
+        best[start : start + chunk] = np.sqrt(squared.min(axis=1))
+    step = 1.0 / per_segment
+    low, high = t_grid[nearest] - step, t_grid[nearest] + step
+    if not curve.closed:
+        low, high = np.clip(low, 0.0, curve.segments), np.clip(high, 0.0, curve.segments)
+
+    def distance(t: np.ndarray) -> np.ndarray:  # a closed curve's bracket may cross the seam
+        t = t % curve.segments if curve.closed else t
+        return np.linalg.norm(curve.evaluate(t) - points, axis=1)
+
+    for _ in range(40):  # (2/3)^40: the bracket shrinks to 1e-7 of a sample step
+        a, b = low + (high - low) / 3.0, high - (high - low) / 3.0
+        nearer_a = distance(a) < distance(b)
+        high = np.where(nearer_a, b, high)
+        low = np.where(nearer_a, low, a)
+    return np.minimum(best, distance(0.5 * (low + high)))
 
 
 def _arc_lengths(pts: np.ndarray) -> np.ndarray:

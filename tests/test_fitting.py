@@ -425,3 +425,53 @@ def test_a_tight_fit_of_a_real_coastline_does_not_loop_away_between_points():
         # Between the points, the curve stays near the polyline through them.
         away = polyline_distance(curve.sample(64), data)
         assert away.max() <= max(4 * tolerance, spacing / 3)
+
+
+# -- real outlines, every kind open and closed (issue 17) -------------------------------
+
+
+def ampersand_outline() -> np.ndarray:
+    """The outer contour of DejaVu Serif Italic "&" (matplotlib's bundled font, through its
+    TextPath), 1000 units high: curved strokes, sharp serifs, long straight edges given by
+    their two ends only."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
+
+    path = TextPath((0, 0), "&", size=1000,
+                    prop=FontProperties(family="DejaVu Serif", style="italic"))
+    return max(path.to_polygons(closed_only=True), key=len)[:-1]
+
+
+def coastline() -> np.ndarray:
+    return np.loadtxt(Path(__file__).parent / "data" / "real" / "coastline-salish-sea.csv",
+                      delimiter=",", skiprows=2)
+
+
+def measured_deviation(curve: sp.Curve, points: np.ndarray, tolerance: float) -> float:
+    """Largest distance from a point to the curve, from samples at most tolerance / 50
+    apart (an upper bound, within (tolerance/100)² / tolerance of the truth)."""
+    chord = np.linalg.norm(np.diff(curve.to_bezier(), axis=1), axis=2).sum(axis=1).max()
+    per_segment = int(np.ceil(chord / (tolerance / 50)))
+    return float(cKDTree(curve.sample(per_segment)).query(points)[0].max())
+
+
+@pytest.mark.parametrize("closed", [True, False], ids=["closed", "open"])
+@pytest.mark.parametrize("kind", sp.FIT_KINDS)
+@pytest.mark.parametrize("name, tolerance", [("ampersand", 2.0), ("coastline", 0.02)])
+def test_real_outlines_fit_within_tolerance_with_the_deviation_reported(name, tolerance, kind,
+                                                                        closed):
+    points = ampersand_outline() if name == "ampersand" else coastline()
+    extra = {"tension": 0.3} if kind == "cardinal" else {}
+    curve = sp.fit(points, kind=kind, tolerance=tolerance, closed=closed, **extra)
+    measured = measured_deviation(curve, points, tolerance)
+    assert measured <= tolerance * (1 + 1e-3), (len(curve.points), measured)
+    assert abs(curve.fit_deviation - measured) <= 0.01 * tolerance, (curve.fit_deviation,
+                                                                     measured)
+    assert len(curve.points) < len(points)
+    if name == "ampersand" and kind != "bezier":
+        # No spike (closed Catmull-Rom had keys 200 units out): between the points the
+        # curve stays near the outline through them. NB: Bezier pieces answer to the
+        # points only and may bulge a few tolerances off a long straight edge.
+        outline = np.vstack([points, points[:1]]) if closed else points
+        away = polyline_distance(curve.sample(32), outline)
+        assert away.max() <= 1.5 * tolerance, away.max()

@@ -458,6 +458,7 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
                        f"a tangent of {size[row]:.3g} exceeds the GPU's float32 range "
                        f"({FLOAT32_SAFE:.0e}): the keys are too far apart")
             raise PictureError(f"curves[{index}].points[{key}]", problem)
+    _check_parameters(curves, numbers, keys)
     # NB: the common case in two passes: keys no larger than a tenth of the float32 limit
     # are that close to any centre of theirs, and a view matrix that keeps the largest of
     # them representable keeps them all (its rows' absolute sums bound the clip values).
@@ -467,6 +468,7 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
         clip_bound = float((np.abs(mvp[:, :3]).sum(axis=1) * magnitude
                             + np.abs(mvp[:, 3])).max())
     if magnitude <= 0.1 * FLOAT32_SAFE and clip_bound <= FLOAT32_SAFE:
+        _check_view_scale(mvp, view)
         return
     # Rows holding keys the user wrote (phantom keys derive from them), and the origin the
     # GPU path uses: the centre of each curve's own points' bounding box.
@@ -495,6 +497,58 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
         row = int(unprojectable[0])
         raise PictureError(place(row), "the view transform overflows here: this key is "
                            f"{np.abs(clip[row]).max():.3g} view widths off the picture")
+    _check_view_scale(mvp, view)
+
+
+#: Per-key parameters that scale a kind's tangents (cardinal: (1 − t)/2; Kochanek-Bartels:
+#: (1 − t)(1 ± b)(1 ± c)/2), which the GPU computes in float32 from them and the keys:
+#: scene field → the curve's attribute.
+_TANGENT_PARAMETERS = {"tension": "tension", "bias": "bias",
+                       "continuity": "continuity_parameter"}
+
+
+def _check_parameters(curves: Sequence[Any], numbers: Sequence[int],
+                      keys: Sequence[np.ndarray]) -> None:
+    """Refuse tension, bias or continuity so large that the tangents they make (a bound:
+    the largest factor times the curve's extent) leave float32, or float64 itself."""
+    for index, curve in enumerate(curves):
+        if curve.kind not in ("cardinal", "kochanek-bartels"):
+            continue
+        values = {name: np.abs(np.asarray(getattr(curve, attribute, 0.0), dtype=np.float64))
+                  for name, attribute in _TANGENT_PARAMETERS.items()}
+        if max(float(v.max()) for v in values.values()) <= 1e6:
+            continue  # NB: the common case, cheaply: factors this small cannot overflow
+        with np.errstate(over="ignore", invalid="ignore"):
+            factor = (1.0 + values["tension"]) * (1.0 + values["bias"]) * (
+                1.0 + values["continuity"]) / 2.0
+            extent = float(np.ptp(keys[index], axis=0).max())
+            length = np.broadcast_to(factor, np.shape(factor)) * extent
+        worst = float(np.max(length))
+        if worst <= FLOAT32_SAFE:
+            continue
+        name = max(_TANGENT_PARAMETERS, key=lambda n: float(values[n].max()))
+        value = np.asarray(getattr(curve, _TANGENT_PARAMETERS[name]), dtype=np.float64)
+        where = f"curves[{numbers[index]}].{name}"
+        if value.ndim and np.ptp(value) > 0:  # one per key: name the key
+            key = int(np.argmax(np.abs(value)))
+            where = f"{where}[{key}]"
+        value = float(value.flat[int(np.argmax(np.abs(value)))])
+        problem = (f"makes the curve's tangents {worst:.3g} units long, beyond the GPU's "
+                   f"float32 range ({FLOAT32_SAFE:.0e})" if np.isfinite(worst) else
+                   "makes the curve's tangents overflow float64")
+        raise PictureError(where, f"{value:.3g} {problem}")
+
+
+def _check_view_scale(mvp: np.ndarray, view: View) -> None:
+    """Refuse a view whose matrix (uploaded as float32) scales beyond float32: a camera
+    framing a scene of 1e-300 units."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        scale = float(np.abs(mvp[:, :3]).max())
+    if scale <= FLOAT32_SAFE:
+        return
+    raise PictureError("camera" if view.three_d else "camera.bounds",
+                       f"the view frames so small a part of the scene that it scales it by "
+                       f"{scale:.3g}, beyond the GPU's float32 range ({FLOAT32_SAFE:.0e})")
 
 
 def _pad3(points: np.ndarray) -> np.ndarray:
