@@ -223,3 +223,39 @@ def test_simplify_never_adds_keys_and_keeps_what_it_cannot_improve(tmp_path):
     # Kept as it was, every field: the tension and bias too.
     assert out["curves"][0]["kind"] == "kochanek-bartels"
     assert out["curves"][0]["tension"] == 0.3 and out["curves"][0]["bias"] == -0.2
+
+
+@pytest.mark.parametrize("curve, camera, expected", [
+    ({"kind": "cardinal", "tension": 1e300}, None,
+     "curves[0].tension: 1e+300 makes the curve's tangents 2.5e+302 units long, beyond the "
+     "GPU's float32 range (1e+36)"),
+    ({"kind": "kochanek-bartels", "tension": 1e300, "bias": 1e300}, None,
+     "curves[0].tension: 1e+300 makes the curve's tangents overflow float64"),
+    ({"kind": "kochanek-bartels", "bias": [0, 0, 1e40, 0]}, None,
+     "curves[0].bias[2]: 1e+40 makes the curve's tangents"),
+    ({"kind": "catmull-rom", "scale": 1e-300}, [0, 0, 8e-300, 6e-300],
+     "camera.bounds: the view frames so small a part of the scene that it scales it by"),
+])
+@pytest.mark.parametrize("command, suffix", [("render", ".png"), ("export", ".svg")])
+def test_unrepresentable_parameters_and_views_are_refused_naming_the_field(
+        tmp_path, curve, camera, expected, command, suffix):
+    curve = dict(curve)
+    scale = curve.pop("scale", 1.0)
+    points = (np.array([[100, 100], [300, 450], [500, 150], [600, 5]]) * scale).tolist()
+    scene = {"version": 1, "size": [120, 90], "curves": [{**curve, "points": points}]}
+    if camera:
+        scene["camera"] = {"mode": "2d", "bounds": camera}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(scene))
+    output = tmp_path / f"out{suffix}"
+    message = one_error_line(run(command, path, "-o", output))  # no warning line either
+    assert message.startswith(f"{path}: {expected}"), message
+    assert not output.exists()
+
+
+def test_a_large_but_drawable_tension_still_renders(tmp_path):
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps({"version": 1, "size": [60, 40], "curves": [
+        {"kind": "cardinal", "tension": 1e7, "points": [[0, 0], [1, 1], [2, 0], [3, 1]]}]}))
+    result = run("render", path, "-o", tmp_path / "out.png")
+    assert result.returncode == 0 and result.stderr == "", result.stderr
