@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests.test_fitting import ampersand_outline, measured_deviation
+
 ROOT = Path(__file__).resolve().parent.parent
 KEYS = "x,y\n0,0\n10,20\n30,20\n40,0\n50,10\n"
 
@@ -166,28 +168,18 @@ def test_animate_progress_bar_only_on_a_terminal(tmp_path):
 
 
 def _glyph_outline(tmp_path: Path) -> tuple[Path, np.ndarray]:
-    """The outer contour of DejaVu Serif Italic "&" (matplotlib's bundled font), 1000 units."""
-    from matplotlib.font_manager import FontProperties
-    from matplotlib.textpath import TextPath
-
-    path = TextPath((0, 0), "&", size=1000,
-                    prop=FontProperties(family="DejaVu Serif", style="italic"))
-    outline = max(path.to_polygons(closed_only=True), key=len)[:-1]
+    """DejaVu Serif Italic "&" (tests.test_fitting.ampersand_outline) as a points file."""
+    outline = ampersand_outline()
     csv = tmp_path / "amp.csv"
     np.savetxt(csv, outline, delimiter=",")
-    return csv, outline
+    return csv, np.loadtxt(csv, delimiter=",")
 
 
-def _measured_deviation(points: np.ndarray, scene_file: Path) -> float:
-    """Largest distance from a point to the fitted curve, by dense sampling (independent of
-    the fit's own bookkeeping) refined to the nearest sample's chord."""
+def _measured_deviation(points: np.ndarray, scene_file: Path, tolerance: float) -> float:
     from viewer.scene import Scene
 
     (spec,) = Scene.load(scene_file).curves
-    curve = spec.to_curve()
-    dense = curve.sample(per_segment=400)
-    distances = np.sqrt(((points[:, None, :] - dense[None, :, :]) ** 2).sum(-1)).min(axis=1)
-    return float(distances.max())
+    return measured_deviation(spec.to_curve(), points, tolerance)
 
 
 @pytest.mark.parametrize("kind", ["bezier", "catmull-rom", "cardinal", "b-spline"])
@@ -197,7 +189,7 @@ def test_fit_of_a_glyph_reports_its_true_deviation_or_fails(tmp_path, kind):
                  "-o", tmp_path / "amp.json")
     if result.returncode == 0:
         reported = float(result.stdout.split("deviation ")[1].split(" ")[0])
-        measured = _measured_deviation(outline, tmp_path / "amp.json")
+        measured = _measured_deviation(outline, tmp_path / "amp.json", 2.0)
         assert measured <= 2.0 + 1e-6
         assert abs(reported - measured) <= 0.01 * 2.0, (reported, measured)
     else:

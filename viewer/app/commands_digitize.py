@@ -306,7 +306,7 @@ def _simplified_spec(spec: Any, tolerance: float, kind: str | None, where: str) 
         raise ValueError(f"{where}: {error}") from None
     if curve.kind == original.kind and np.array_equal(curve.points, original.points):
         return spec  # nothing simpler within the tolerance: the curve as it was, every field
-    return replace(
+    simpler = replace(
         spec,
         kind=curve.kind,
         points=curve.points.copy(),
@@ -322,6 +322,11 @@ def _simplified_spec(spec: Any, tolerance: float, kind: str | None, where: str) 
         tangents_in=None,
         tangents_out=None,
     )
+    try:
+        simpler.to_curve()  # NB: what a scene file accepts, checked before it is written
+    except ValueError:
+        return spec
+    return simpler
 
 
 def command_simplify(args: argparse.Namespace) -> int:
