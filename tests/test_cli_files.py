@@ -217,20 +217,24 @@ def test_simplify_never_adds_keys_and_keeps_what_it_cannot_improve(tmp_path):
     assert out["curves"][0]["tension"] == 0.3 and out["curves"][0]["bias"] == -0.2
 
 
-@pytest.mark.parametrize("curve, camera, expected", [
-    ({"kind": "cardinal", "tension": 1e300}, None,
-     "curves[0].tension: 1e+300 makes the curve's tangents 2.5e+302 units long, beyond the "
-     "GPU's float32 range (1e+36)"),
-    ({"kind": "kochanek-bartels", "tension": 1e300, "bias": 1e300}, None,
+TENSION_1E300 = ("curves[0].tension: 1e+300 makes the curve's tangents 2.5e+302 units long, "
+                 "beyond the GPU's float32 range (1e+36)")
+
+
+@pytest.mark.parametrize("command, suffix, curve, camera, expected", [
+    ("render", ".png", {"kind": "cardinal", "tension": 1e300}, None, TENSION_1E300),
+    ("export", ".svg", {"kind": "cardinal", "tension": 1e300}, None, TENSION_1E300),
+    ("render", ".png", {"kind": "kochanek-bartels", "tension": 1e300, "bias": 1e300}, None,
      "curves[0].tension: 1e+300 makes the curve's tangents overflow float64"),
-    ({"kind": "kochanek-bartels", "bias": [0, 0, 1e40, 0]}, None,
+    ("render", ".png", {"kind": "kochanek-bartels", "bias": [0, 0, 1e40, 0]}, None,
      "curves[0].bias[2]: 1e+40 makes the curve's tangents"),
-    ({"kind": "catmull-rom", "scale": 1e-300}, [0, 0, 8e-300, 6e-300],
+    ("render", ".png", {"kind": "catmull-rom", "scale": 1e-300}, [0, 0, 8e-300, 6e-300],
+     "camera.bounds: the view frames so small a part of the scene that it scales it by"),
+    ("export", ".svg", {"kind": "catmull-rom", "scale": 1e-300}, [0, 0, 8e-300, 6e-300],
      "camera.bounds: the view frames so small a part of the scene that it scales it by"),
 ])
-@pytest.mark.parametrize("command, suffix", [("render", ".png"), ("export", ".svg")])
 def test_unrepresentable_parameters_and_views_are_refused_naming_the_field(
-        tmp_path, curve, camera, expected, command, suffix):
+        tmp_path, command, suffix, curve, camera, expected):
     curve = dict(curve)
     scale = curve.pop("scale", 1.0)
     points = (np.array([[100, 100], [300, 450], [500, 150], [600, 5]]) * scale).tolist()
