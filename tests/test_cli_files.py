@@ -205,13 +205,18 @@ def test_simplify_never_adds_keys_and_keeps_what_it_cannot_improve(tmp_path):
     walk = np.cumsum(rng.normal(size=(42, 2)) * 20, axis=0)
     scene = {"version": 1, "curves": [
         {"kind": "kochanek-bartels", "points": walk.tolist(), "tension": 0.3, "bias": -0.2},
-        {"kind": "catmull-rom", "points": [[0, 0], [1e-9, 0], [1, 1]]}]}
+        {"kind": "catmull-rom", "points": [[0, 0], [1e-9, 0], [1, 1]]},
+        # Renders; its samples at tolerance / 10 are its 3 keys, 2 of them one point (the
+        # refit refused it: "only 2 distinct of 3 points").
+        {"kind": "catmull-rom", "closed": True, "points": [[10, 10], [10, 10], [10.01, 10.01]]}]}
     (tmp_path / "walk.json").write_text(json.dumps(scene))
+    assert run("render", "walk.json", "-o", "walk.png", cwd=tmp_path).returncode == 0
     result = run("simplify", "walk.json", "--tolerance", "0.5", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     out = json.loads((tmp_path / "walk-simplified.json").read_text())
     for before, after in zip(scene["curves"], out["curves"], strict=True):
         assert len(after["points"]) <= len(before["points"])
+    assert out["curves"][2]["points"] == scene["curves"][2]["points"]
     # Kept as it was, every field: the tension and bias too.
     assert out["curves"][0]["kind"] == "kochanek-bartels"
     assert out["curves"][0]["tension"] == 0.3 and out["curves"][0]["bias"] == -0.2
