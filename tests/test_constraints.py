@@ -45,11 +45,13 @@ def project() -> dict:
     return tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
 
 
-def direct_requirements() -> list[Requirement]:
-    """pyproject.toml's dependencies and every extra's, markers evaluated."""
+def direct_requirements(extras: tuple[str, ...] | None = None) -> list[Requirement]:
+    """pyproject.toml's dependencies and those of ``extras`` (default: every extra),
+    markers evaluated."""
     table = project()
-    lines = [*table["dependencies"], *(r for extra in table["optional-dependencies"].values()
-                                       for r in extra)]
+    chosen = table["optional-dependencies"] if extras is None else {
+        name: table["optional-dependencies"][name] for name in extras}
+    lines = [*table["dependencies"], *(r for extra in chosen.values() for r in extra)]
     return [r for r in map(Requirement, lines) if r.marker is None or r.marker.evaluate()]
 
 
@@ -103,6 +105,9 @@ def test_every_package_needed_directly_or_not_is_pinned(pinned):
 @pytest.mark.skipif(bool(os.environ.get("SPLINEVIEW_UNPINNED")),
                     reason="set up with SPLINEVIEW_UNPINNED=1: the newest releases, not the pins")
 def test_this_venv_holds_the_pinned_versions(pinned):
+    # scripts/test.sh installs the test extra: all of that must be here; any other extra's
+    # packages only where installed.
+    required = closure(direct_requirements(("test",)))
     wrong = {}
     for name in closure(direct_requirements()):
         if name == "splineview":
@@ -110,7 +115,8 @@ def test_this_venv_holds_the_pinned_versions(pinned):
         try:
             installed = Version(metadata.version(name))
         except metadata.PackageNotFoundError:
-            wrong[name] = "not installed"
+            if name in required:
+                wrong[name] = "not installed"
             continue
         if name in pinned and installed != pinned[name]:
             wrong[name] = f"{installed} installed, {pinned[name]} pinned"
