@@ -257,16 +257,15 @@ def write_frames(frames: list[Image.Image], path: str, fps: float) -> None:
 
 def _check_writable(target: str) -> None:
     """Refuse, before any frame is drawn, a path no file can be written to."""
-    import tempfile
-
     if os.path.isdir(target):
         raise ValueError(f"{target}: that is a folder; name the file to write in it "
                          f"(-o {os.path.join(target, 'animation.gif')})")
     folder = os.path.dirname(os.path.abspath(target))
+    probe = os.path.join(folder, f".splineview-{os.getpid()}.probe")
     try:
         # NB: a real file, not os.access(): access() says yes to root on any folder.
-        with tempfile.NamedTemporaryFile(dir=folder, prefix=".splineview-", suffix=".probe"):
-            pass
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.remove(probe)
     except OSError as error:
         reason = error.strerror or str(error)
         raise ValueError(f"{target}: cannot write there ({folder}: {reason})") from None
