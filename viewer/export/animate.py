@@ -482,6 +482,22 @@ def _followed_frame(scene: Any, posed: Poses, index: int, size: tuple[int, int]
     return render(view, size), centre, float(np.arctan2(step[1], step[0]))
 
 
+def _check_writable(target: str) -> None:
+    """Refuse, before any frame is drawn, a path no file can be written to."""
+    if os.path.isdir(target):
+        raise ValueError(f"{target}: that is a folder; name the file to write in it "
+                         f"(-o {os.path.join(target, 'animation.gif')})")
+    folder = os.path.dirname(os.path.abspath(target))
+    probe = os.path.join(folder, f".splineview-{os.getpid()}.probe")
+    try:
+        # NB: a real file, not os.access(): access() says yes to root on any folder.
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.remove(probe)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ValueError(f"{target}: cannot write there ({folder}: {reason})") from None
+
+
 def animate(
     scene: Any,
     path: str | os.PathLike[str],
@@ -508,7 +524,8 @@ def animate(
     size : (width, height), optional
         Image size (default ``scene.size``).
     progress : text stream, True or None
-        Where the progress bar goes: ``True`` for ``sys.stderr``, None for nowhere.
+        Where the progress bar goes: ``True`` for ``sys.stderr`` when it is a terminal
+        (nowhere otherwise), None for nowhere, or any text stream.
 
     Returns
     -------
@@ -518,7 +535,8 @@ def animate(
     Raises
     ------
     ValueError
-        Bad ``frames``/``fps``/``path`` suffix, or an invalid curve.
+        Bad ``frames``/``fps``/``path`` suffix, a ``path`` that cannot be written (checked
+        before any frame is drawn), or an invalid curve.
     viewer.gl.context.GLUnavailableError
         No OpenGL context for the render.
 
@@ -545,11 +563,14 @@ def animate(
         raise ValueError(f"{target}: expected a .gif or .mp4 file name")
     if suffix == ".mp4":
         _mp4_writer()     # before the work: fail early when no video writer is installed
+    _check_writable(target)
     motion = scene_motion(scene)
     posed = poses(scene, motion.frame_times(frames), motion)
     positions = posed.positions[:, : scene.curves[scene.animation.curve].points.shape[1]]
     image_size = (width, height)
-    stream = sys.stderr if progress is True else (progress or None)
+    # NB: a bar redrawn with "\r" is for eyes: written to a log or a pipe it is noise.
+    stream = (sys.stderr if sys.stderr.isatty() else None) if progress is True else (
+        progress or None)
     bar = ProgressBar(len(positions), stream, label=f"{os.path.basename(target)}")
     images = []
     if scene.animation.object is not None:
