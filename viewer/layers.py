@@ -687,7 +687,9 @@ def keys_sparse(curves: Sequence[Any], view: View, style: OverlayStyle) -> np.nd
     pixels, clip_w = project_to_pixels(np.concatenate(keys), view.mvp, view.viewport)
     pixels[~(clip_w > 0)] = np.nan
     owner = np.repeat(np.arange(len(curves)), lengths)
-    with np.errstate(invalid="ignore"):
+    # NB: keys near float64's limit overflow here; such scenes are refused by
+    # check_representable with their path, and an overflowed gap is simply not counted.
+    with np.errstate(invalid="ignore", over="ignore"):
         gaps = np.linalg.norm(np.diff(pixels, axis=0), axis=1)
     same = owner[1:] == owner[:-1]
     counted = same & np.isfinite(gaps)
