@@ -569,9 +569,10 @@ class Window:
         target = self._framebuffer(size)
         target.use()
         # NB: the renderer keeps every curve in one batch across frames; the editor's
-        # changed curves are the only ones it compares and rewrites.
-        self.renderer.draw(editor.scene, size, curves=editor.curves(),
-                           changed=editor.take_changes(), overlays=[editor.overlay_layer()])
+        # document says which curves (and keys) changed: only those are repacked.
+        editor.take_changes()
+        self.renderer.draw(editor.scene, size, document=editor.document,
+                           overlays=[editor.overlay_layer()])
         self.bytes_uploaded = self.renderer.batch.bytes_uploaded
         if self.ui is not None:
             self.ui.render(size)

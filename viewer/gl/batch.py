@@ -115,7 +115,22 @@ def curve_origin(points: np.ndarray) -> np.ndarray:
     return origin
 
 
-def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None) -> np.ndarray:
+#: Key records at each end of a curve that depend on more than their own key: phantom
+#: keys (made from the two end keys, or an end tangent) and the end tangents that
+#: Kochanek-Bartels and non-uniform Catmull-Rom take from the buffer (from three keys).
+_END_ROWS = 3
+
+
+def _local_records(curve: Any) -> bool:
+    """True when a moved key changes only its own key record and those of the
+    :data:`_END_ROWS` keys at each end: every kind whose tangents are not the CPU's (a
+    natural spline's solve moves every tangent; a Hermite curve's are the user's)."""
+    info = REGISTRY.get(curve.kind)
+    return info is not None and info.tangents != "cpu"
+
+
+def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None,
+              rows: np.ndarray | None = None) -> np.ndarray:
     """The key vertex records of a curve: one :data:`KEY_DTYPE` record per ``key_points`` row.
 
     Positions are written relative to ``origin`` (float64 subtraction first, then the
@@ -123,9 +138,13 @@ def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None
     buffer (``explicit_tangents``); for the others it computes them from the neighbouring
     keys, so moving one key changes one record (plus an end key's, near an open end).
 
+    ``rows``: only those rows of ``key_points`` (sorted indices), packed as they would be
+    in the whole curve's records.
+
     Returns
     -------
-    (m,) structured array of :data:`KEY_DTYPE`, m = ``len(curve.key_points)``.
+    (m,) structured array of :data:`KEY_DTYPE`, m = ``len(curve.key_points)`` (or
+    ``len(rows)``).
 
     Examples
     --------
@@ -145,24 +164,27 @@ def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None
     if not 0 <= curve_index < MAX_CURVES:
         raise ValueError(f"curve_index: expected 0..{MAX_CURVES - 1}, got {curve_index}")
     m, dim = key_points.shape
-    keys = np.zeros(m, dtype=KEY_DTYPE)
-    relative = key_points if origin is None else key_points - origin[:dim]
+    picked = slice(None) if rows is None else np.asarray(rows, dtype=np.int64)
+    count = m if rows is None else len(picked)
+    keys = np.zeros(count, dtype=KEY_DTYPE)
+    relative = key_points[picked] if origin is None else key_points[picked] - origin[:dim]
     keys["position"][:, :dim] = relative
     kind_id, _, _ = kind_uniforms(curve)
-    flags = np.full(m, 2 * curve_index, dtype=np.float64)
+    flags = np.full(count, 2 * curve_index, dtype=np.float64)
     if kind_id in _TANGENTS_FROM_BUFFER:
         explicit = np.asarray(curve.explicit_tangents, dtype=bool)
         if explicit.shape != (m,):
             raise ValueError(
                 f"curve.explicit_tangents: expected shape ({m},), got {explicit.shape}"
             )
-        keys["tangent_in"][explicit, :dim] = np.asarray(curve.tangents_in)[explicit]
-        keys["tangent_out"][explicit, :dim] = np.asarray(curve.tangents_out)[explicit]
-        flags += explicit
+        mine = explicit[picked]
+        keys["tangent_in"][mine, :dim] = np.asarray(curve.tangents_in)[picked][mine]
+        keys["tangent_out"][mine, :dim] = np.asarray(curve.tangents_out)[picked][mine]
+        flags += mine
         if curve.kind == "kochanek-bartels":
-            keys["params"][:, 0] = curve.tension
-            keys["params"][:, 1] = curve.bias
-            keys["params"][:, 2] = curve.continuity_parameter
+            keys["params"][:, 0] = np.broadcast_to(curve.tension, (m,))[picked]
+            keys["params"][:, 1] = np.broadcast_to(curve.bias, (m,))[picked]
+            keys["params"][:, 2] = np.broadcast_to(curve.continuity_parameter, (m,))[picked]
     keys["params"][:, 3] = flags
     return keys
 
@@ -309,9 +331,12 @@ class CurveBatch:
         ----------
         curves : sequence of splines.Curve
         styles : sequence of CurveStyle, one per curve
-        changed : iterable of int, optional
+        changed : iterable of int, or dict, optional
             Indices of the curves that may differ from the last sync (an editor knows);
-            None compares every curve. Ignored when the number of curves changed.
+            None compares every curve. Ignored when the number of curves changed. A dict
+            maps each index to the keys (indices into ``curve.points``) that are all that
+            moved, or to None: those keys' records are repacked and written without
+            comparing anything (:class:`viewer.document.Document` knows them).
         """
         if len(styles) != len(curves):
             raise ValueError(f"styles: expected {len(curves)}, got {len(styles)}")
@@ -331,8 +356,13 @@ class CurveBatch:
         # rewrite their changed records; from that one on, everything is packed anew.
         in_place = candidates if first_moved is None else [
             index for index in candidates if index < first_moved and same_count]
+        moved = changed if isinstance(changed, dict) else {}
         for index in in_place:
-            written += self._update_in_place(index, curves[index])
+            keys = moved.get(index)
+            if keys is not None and _local_records(curves[index]):
+                written += self._write_keys(index, curves[index], keys)
+            else:
+                written += self._update_in_place(index, curves[index])
         if first_moved is not None:
             written += self._relayout(curves, first_moved)
         self._set_styles(curves, styles, candidates if first_moved is None else None)
@@ -373,6 +403,35 @@ class CurveBatch:
             keys = self._indices[self._curve_patches(index)] - slot.key_start
             touched = (np.cumsum(changed)[:-1] > 0)[keys].any(axis=1)
             self._touch(slot.patch_start + np.flatnonzero(touched))
+        return written
+
+    def _write_keys(self, index: int, curve: Any, keys: Sequence[int]) -> int:
+        """Repack and write the records of keys ``keys`` of a curve whose layout is
+        unchanged, and those near its ends (phantom keys, end tangents): nothing else of a
+        curve with :func:`_local_records` can have changed."""
+        slot = self._slots[index]
+        origin = curve_origin(curve.points)
+        if _far_from(origin, slot.origin, curve.points):
+            return self._update_in_place(index, curve)
+        m = slot.key_count
+        offset = int(curve.key_offset)
+        rows = np.asarray(keys, dtype=np.int64) + offset
+        ends = np.r_[0:min(_END_ROWS, m), max(m - _END_ROWS, 0):m]
+        rows = np.unique(np.concatenate([rows[(rows >= 0) & (rows < m)], ends]))
+        packed = pack_keys(curve, index, slot.origin, rows=rows)
+        breaks = np.flatnonzero(np.diff(rows) > 1)
+        starts = np.concatenate([[0], breaks + 1])
+        stops = np.concatenate([breaks + 1, [len(rows)]])
+        written = 0
+        for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
+            first = slot.key_start + int(rows[a])
+            self._keys[first: first + b - a] = packed[a:b]
+            self.keys.write(packed[a:b].tobytes(), offset=first * KEY_BYTES)
+            written += (b - a) * KEY_BYTES
+        touched = np.zeros(m, dtype=bool)
+        touched[rows] = True
+        keys_of = self._indices[self._curve_patches(index)] - slot.key_start
+        self._touch(slot.patch_start + np.flatnonzero(touched[keys_of].any(axis=1)))
         return written
 
     def _relayout(self, curves: Sequence[Any], first: int) -> int:

@@ -24,6 +24,7 @@ Example
 from __future__ import annotations
 
 import threading
+import weakref
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -32,6 +33,7 @@ import numpy as np
 from PIL import Image
 
 from viewer.camera import orthographic, project_to_pixels, view_projection
+from viewer.document import Document
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
 from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
@@ -122,6 +124,12 @@ class Renderer:
         self._fade = (0.0, 0.0, 0.0)
         self._offset = (0.0, 0.0)
         self._synced: tuple | None = None
+        # (document, layout, revisions) the batch holds, once a frame of it was drawn.
+        self._seen: tuple | None = None
+        # (first curve primitive, count) of the layer the batch was last synced for.
+        self._held: tuple | None = None
+        # The offscreen target of render_image, kept while its size stays.
+        self._target: tuple | None = None
         self._background = (1.0, 1.0, 1.0)
         # The colour every pixel still holds (just cleared) until something is drawn;
         # None once anything is.
@@ -139,6 +147,7 @@ class Renderer:
         curves: Sequence[Any] | None = None,
         changed: Iterable[int] | None = None,
         overlays: Sequence[Layer] = (),
+        document: Document | None = None,
     ) -> None:
         """Draw ``scene`` into the bound framebuffer, over the whole ``viewport_size``.
 
@@ -156,6 +165,11 @@ class Renderer:
             are drawn again. None compares everything.
         overlays : sequence of Layer
             More layers drawn on top (the editor's, usually in pixel space).
+        document : viewer.document.Document, optional
+            The scene's document (instead of ``curves`` and ``changed``): its curves, and
+            the revisions that say what changed since this renderer last drew it — the
+            keys moved are repacked, nothing is compared, and with nothing changed the
+            last frame's layers and records are drawn again.
         """
         width, height = (int(v) for v in viewport_size)
         ctx = self.ctx
@@ -164,22 +178,41 @@ class Renderer:
         self._background = background[:3]
         ctx.clear(*background[:3], 0.0, depth=1.0)
         mvp = view_projection(scene.camera, (width, height))
-        layers = self._scene_layers(scene, (width, height), mvp, curves, changed)
+        seen = None
+        if document is not None:
+            curves = document.curves()
+            changed, seen = self._document_changes(document)
+            self._seen = None     # until this frame's batch holds them
+        layers = self._scene_layers(scene, (width, height), mvp, curves, changed, document)
         # The first stroke is drawn over nothing but the background (StrokeCompositor's
-        # one-pass strokes): a whole-view resolve pass less, about 1.2 ms at 800×600.
+        # one-pass strokes): a whole-view resolve pass less.
         self._over = self._background
         try:
             self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
         finally:
             self._over = None
+        self._seen = seen
         if self.batch is not None and self.batch.pieces is not None:
             self.batch.pieces.end_frame()
         self.surfaces.end_frame()
         check_gl_error(ctx, "after drawing the scene")
 
+    def _document_changes(self, document: Document) -> tuple[Any, tuple]:
+        """What changed in ``document`` since this renderer's batch last held it: a dict
+        curve index → keys moved (or None: the whole curve), or None when the batch holds
+        another document or another layout (then every curve is compared); and what to
+        remember once this frame is drawn."""
+        revisions = document.revisions()
+        seen = (document, document.layout, revisions)
+        last = self._seen
+        if last is None or last[0] is not document or last[1] != document.layout \
+                or len(last[2]) != len(revisions):
+            return None, seen
+        return document.changes_since(last[2]), seen
+
     def _scene_layers(self, scene: Any, viewport: tuple[int, int], mvp: np.ndarray,
-                      curves: Sequence[Any] | None, changed: Iterable[int] | None
-                      ) -> list[Layer]:
+                      curves: Sequence[Any] | None, changed: Iterable[int] | None,
+                      document: Document | None = None) -> list[Layer]:
         """The scene's layers; those of the last frame when the caller says nothing changed.
 
         NB: a window redraws the same scene many times a second; with ``changed`` empty and
@@ -188,6 +221,18 @@ class Renderer:
         """
         if curves is None:
             return build_layers(scene, viewport, style=self.style)
+        if document is not None:
+            # Everything the layers read besides the curves; the document's revision
+            # stands for every curve's spec.
+            key: tuple = (document, document.revision, viewport, mvp.tobytes(),
+                          tuple(vars(scene.overlays).items()), scene.background,
+                          tuple(vars(scene.camera).items()), tuple(scene.size))
+            if key == self._layers_key:
+                return self._layers
+            layers = build_layers(scene, viewport, curves=curves, style=self.style,
+                                  checked=self._checked)
+            self._layers_key, self._layers = key, layers
+            return layers
         if changed is not None:
             changed = set(changed)
         key = (id(scene), tuple(map(id, curves)), viewport, mvp.tobytes(),
@@ -328,12 +373,20 @@ class Renderer:
         # Halos share the curves' records (their own style is made on the GPU from them).
         # NB: the halos' layer and the curves' hold the same curves and styles: the batch
         # is synced once a frame for both.
-        styles = [p.halo_of or p.style for p in primitives]
-        synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
-        if synced != self._synced:
-            batch.sync([p.curve for p in primitives], styles,
-                       changed=_positions(primitives, changed))
-            self._synced = synced
+        held = self._held
+        if isinstance(changed, dict) and not changed and held is not None \
+                and held[0] is primitives[0] and held[1] == len(primitives):
+            pass    # a document's frame, nothing changed, the same layer: all in the batch
+        else:
+            styles = [p.halo_of or p.style for p in primitives]
+            synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
+            if synced != self._synced:
+                batch.sync([p.curve for p in primitives], styles,
+                           changed=_positions(primitives, changed))
+                self._synced = synced
+            # NB: the primitive itself is held, so that identity stays its own.
+            self._held = (primitives[0], len(primitives)) if isinstance(changed, dict) \
+                else None
         # NB: made with the others: steady GL objects.
         batch.vertex_array(self.tubes.program)
         self.pipeline.prepare(batch)
@@ -426,11 +479,14 @@ class Renderer:
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
 
     def render_image(
-        self, scene: Any, size: Sequence[int] | None = None, *, samples: int | None = None
+        self, scene: Any, size: Sequence[int] | None = None, *, samples: int | None = None,
+        document: Document | None = None,
     ) -> Image.Image:
         """Draw ``scene`` into a framebuffer of its own and read it back as an RGB image.
 
-        Parameters and defaults as :func:`render`; the framebuffer is released after.
+        Parameters and defaults as :func:`render`; with ``document`` (the scene's, see
+        :meth:`draw`) the framebuffer is kept for the next image of the same size,
+        otherwise it is released after.
 
         Examples
         --------
@@ -445,23 +501,25 @@ class Renderer:
         if samples > ctx.max_samples:
             raise ValueError(
                 f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
-        owned: list[Any] = []
         # NB: what GL has bound, not ctx.fbo: that may be a framebuffer released since.
         previous = ctx.detect_framebuffer()
+        owned: list[Any] = []
+        kept = self._target if document is not None else None
+        if kept is not None and kept[0] != (width, height, samples):
+            self._release_target()
+            kept = None
         try:
-            color = ctx.renderbuffer((width, height), components=4, samples=samples)
-            owned.append(color)
-            depth = ctx.depth_renderbuffer((width, height), samples=samples)
-            owned.append(depth)
-            target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-            owned.append(target)
+            if kept is None:
+                target, resolved = self._make_target(owned, (width, height), samples)
+                if document is not None:
+                    self._target, owned = ((width, height, samples), target, resolved,
+                                           owned), []
+            else:
+                _, target, resolved, _ = kept
             target.use()
-            self.draw(scene, (width, height))
-            if samples:
-                resolved_color = ctx.renderbuffer((width, height), components=4)
-                owned.append(resolved_color)
-                resolved = ctx.framebuffer(color_attachments=[resolved_color])
-                owned.append(resolved)
+            self.draw(scene, (width, height), document=document,
+                      curves=None if document is None else document.curves())
+            if resolved is not None:
                 ctx.copy_framebuffer(resolved, target)
                 target = resolved
             data = target.read(components=3, alignment=1)
@@ -475,8 +533,34 @@ class Renderer:
         image = Image.frombytes("RGB", (width, height), data)
         return image.transpose(Image.Transpose.FLIP_TOP_BOTTOM)
 
+    def _make_target(self, owned: list[Any], size: tuple[int, int], samples: int
+                     ) -> tuple[Any, Any]:
+        """A framebuffer of ``size`` (colour and depth, ``samples``) and, when multisampled,
+        one to resolve it into; every GL object made is appended to ``owned``."""
+        ctx = self.ctx
+        color = ctx.renderbuffer(size, components=4, samples=samples)
+        owned.append(color)
+        depth = ctx.depth_renderbuffer(size, samples=samples)
+        owned.append(depth)
+        target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        owned.append(target)
+        resolved = None
+        if samples:
+            resolved_color = ctx.renderbuffer(size, components=4)
+            owned.append(resolved_color)
+            resolved = ctx.framebuffer(color_attachments=[resolved_color])
+            owned.append(resolved)
+        return target, resolved
+
+    def _release_target(self) -> None:
+        if self._target is not None:
+            for obj in reversed(self._target[3]):
+                obj.release()
+            self._target = None
+
     def release(self) -> None:
         """Free every GL object this renderer owns."""
+        self._release_target()
         self.lines.release()
         self.compositor.release()
         if self.pipeline is not None:
@@ -557,16 +641,26 @@ def _clip_box(low: np.ndarray, high: np.ndarray, reach: float,
 
 
 def _positions(primitives: Sequence[CurvePrimitive], changed: Iterable[int] | None
-               ) -> list[int] | None:
-    """Scene curve indices ``changed`` as positions in ``primitives`` (a batch's order)."""
+               ) -> list[int] | dict[int, Any] | None:
+    """Scene curve indices ``changed`` as positions in ``primitives`` (a batch's order);
+    a dict (index → keys moved) stays a dict."""
     if changed is None:
         return None
+    if isinstance(changed, dict) and all(
+            i < len(primitives) and primitives[i].index == i for i in changed):
+        return changed
     where = {p.index: position for position, p in enumerate(primitives)}
+    if isinstance(changed, dict):
+        return {where[i]: keys for i, keys in changed.items() if i in where}
     return [where[i] for i in changed if i in where]
 
 
 def _stroke_color(primitive: Any) -> tuple[float, ...]:
     return primitive.style.color if hasattr(primitive, "style") else primitive.color
+
+
+#: Scenes whose documents the offscreen renderer keeps (a notebook showing a few by turns).
+_KEPT_DOCUMENTS = 4
 
 
 class _Offscreen:
@@ -589,6 +683,24 @@ class _Offscreen:
                 self.renderer = Renderer(self.ctx)
         finally:
             restore()
+        # The documents of the scenes rendered last, newest first: (weak reference to
+        # the scene, its document). NB: weak, so that a scene let go is not kept alive.
+        self._documents: list[tuple[Any, Document]] = []
+
+    def document(self, scene: Any) -> Document:
+        """The document of ``scene`` (made on its first render), brought up to date with
+        what the user changed in it since."""
+        for position, (ref, document) in enumerate(self._documents):
+            if ref() is scene:
+                if position:
+                    self._documents.insert(0, self._documents.pop(position))
+                document.update()
+                return document
+        document = Document(scene)
+        self._documents = [(weakref.ref(scene), document),
+                           *[(r, d) for r, d in self._documents if r() is not None]
+                           ][:_KEPT_DOCUMENTS]
+        return document
 
     @classmethod
     def get(cls) -> _Offscreen:
@@ -635,6 +747,7 @@ def render(scene: Any, size: Sequence[int] | None = None, *, samples: int | None
     # with other GL contexts.
     try:
         with offscreen.ctx:
-            return offscreen.renderer.render_image(scene, size, samples=samples)
+            return offscreen.renderer.render_image(scene, size, samples=samples,
+                                                   document=offscreen.document(scene))
     finally:
         restore()

@@ -36,6 +36,8 @@ import stat
 import sys
 import tempfile
 import uuid
+import weakref
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
@@ -609,6 +611,11 @@ def _built_surface(source: dict[str, Any], scene: Scene | None) -> splines.Surfa
                          ) from None
 
 
+#: Each field of CurveSpec after kind and points, with its default (what files leave out).
+_CURVE_DEFAULTS = tuple((f.name, getattr(CurveSpec("natural", np.zeros((1, 2))), f.name))
+                        for f in fields(CurveSpec)[2:])
+
+
 @dataclass
 class Camera:
     """How the scene maps to the image.
@@ -926,9 +933,11 @@ class Scene:
         """
         return self._file_dict(arrays=False)
 
-    def _file_dict(self, arrays: bool) -> dict[str, Any]:
+    def _file_dict(self, arrays: bool, curves: Sequence[CurveSpec] | None = None
+                   ) -> dict[str, Any]:
         """:meth:`to_dict`; with ``arrays=True`` the large float arrays of the curves stay
-        numpy arrays (validation checks them in numpy instead of element by element)."""
+        numpy arrays (validation checks them in numpy instead of element by element);
+        with ``curves``, those instead of all the scene's."""
         camera = {"mode": self.camera.mode}
         camera_defaults = Camera()
         mode_fields = ("bounds",) if self.camera.mode == "2d" else ("eye", "target", "up", "fov")
@@ -944,7 +953,8 @@ class Scene:
             # NB: automatic overlays (None) are left out, so files stay as they were.
             "overlays": {f.name: value for f in fields(Overlays)
                          if (value := getattr(self.overlays, f.name)) is not None},
-            "curves": [_curve_dict(spec, arrays) for spec in self.curves],
+            "curves": [_curve_dict(spec, arrays)
+                       for spec in (self.curves if curves is None else curves)],
             # NB: the animation fields added for moving objects only when set, so files
             # without them stay as they were.
             "animation": {
@@ -971,8 +981,12 @@ class Scene:
         """
         Scene.from_dict(self._file_dict(arrays=True), source)
 
-    def dumps(self) -> str:
+    def dumps(self, *, validated: bool = False) -> str:
         """The scene as JSON text: indented, one point per line, floats exact (``repr``).
+
+        ``validated=True``: the caller has just validated the scene as it is
+        (:meth:`viewer.document.Document.dumps` does, per curve changed) and it is not
+        checked again.
 
         Raises
         ------
@@ -984,7 +998,8 @@ class Scene:
         >>> print(Scene().dumps().splitlines()[1])
           "version": 1,
         """
-        self.validate()
+        if not validated:
+            self.validate()
         data = self.to_dict()
         # NB: json's indenting encoder is pure Python; the point arrays, which can hold
         # millions of rows, are encoded by msgspec instead (floats exact, as repr) and
@@ -1008,7 +1023,7 @@ class Scene:
         parts[1::2] = [arrays[int(index)] for index in parts[1::2]]
         return "".join(parts) + "\n"
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | os.PathLike[str], *, validated: bool = False) -> None:
         """Write the scene file atomically, keeping an existing file's permissions.
 
         The text goes to a temporary file in the same folder, is flushed to disk
@@ -1031,7 +1046,7 @@ class Scene:
         >>> target.read_text().startswith('{\\n  "version": 1')
         True
         """
-        _atomic_write(os.fspath(path), self.dumps().encode("utf-8"))
+        _atomic_write(os.fspath(path), self.dumps(validated=validated).encode("utf-8"))
 
     def _repr_png_(self) -> bytes | None:
         """Jupyter's image of the scene, from the renderer registered by ``import viewer``.
@@ -1217,13 +1232,11 @@ def _curve_dict(spec: CurveSpec, arrays: bool = False) -> dict[str, Any]:
             return value
         return _plain(value)
 
-    defaults = CurveSpec(spec.kind, np.zeros((1, 2)))
     data: dict[str, Any] = {"kind": spec.kind, "points": plain(spec.points)}
-    for f in fields(CurveSpec)[2:]:
-        value = getattr(spec, f.name)
-        always = f.name in ("closed", "color", "width")
-        if always or not _equal(value, getattr(defaults, f.name)):
-            data[f.name] = plain(value)
+    for name, default in _CURVE_DEFAULTS:
+        value = getattr(spec, name)
+        if name in ("closed", "color", "width") or not _equal(value, default):
+            data[name] = plain(value)
     return data
 
 
@@ -1269,8 +1282,9 @@ def _keys_of(scene: Scene) -> np.ndarray:
 # --------------------------------------------------------------------------- from the file types
 
 
-def _build(document: Any) -> Scene:
-    """The Scene of a decoded file, after the checks that span fields.
+def _build(document: Any, built: Mapping[int, Any] | None = None) -> Scene:
+    """The Scene of a decoded file, after the checks that span fields (``built``: curve
+    index → its curve, known to build, checked without building it again).
 
     Raises
     ------
@@ -1286,7 +1300,9 @@ def _build(document: Any) -> Scene:
         scene.camera = _camera(Camera(**_schema.given(given["camera"])))
     if "overlays" in given:
         scene.overlays = Overlays(**_schema.given(given["overlays"]))
-    scene.curves = [_curve(curve, f"curves[{i}]") for i, curve in enumerate(document.curves)]
+    built = built or {}
+    scene.curves = [_curve(curve, f"curves[{i}]", built.get(i))
+                    for i, curve in enumerate(document.curves)]
     total, most = sum(len(spec.points) for spec in scene.curves), limit("scene_points")
     if total > most:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
@@ -1385,7 +1401,7 @@ def _same_length(rows: Any, where: str, dim: int) -> None:
         raise _Problem(f"{where}[{index}]", f"expected {dim} numbers, got {_show(rows[index])}")
 
 
-def _curve(curve: Any, where: str) -> CurveSpec:
+def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
     kind = curve.__struct_config__.tag
     given = _schema.given(curve)
     rows = given.pop("points")
@@ -1413,10 +1429,17 @@ def _curve(curve: Any, where: str) -> CurveSpec:
                      **{k: v for k, v in given.items() if v is not None})
     _curve_consistency(spec, given, where)
     try:
-        curve = spec.to_curve()
+        curve = spec.to_curve() if built is None else built
         _timing_consistency(spec, curve)
     except (ValueError, ArithmeticError) as error:
         raise _Problem(*_place_kind_error(where, str(error))) from None
+    if built is not None:
+        return spec
+    # NB: the curve built to validate the spec is kept for the first Document that reads
+    # the spec (viewer.document), which would otherwise build it again.
+    key = id(spec)
+    _KEPT_BUILDS[key] = (weakref.ref(spec, lambda _, key=key: _KEPT_BUILDS.pop(key, None)),
+                         dict(vars(spec)), curve)
     return spec
 
 
@@ -1510,6 +1533,67 @@ def _timing_consistency(spec: CurveSpec, curve: splines.Curve) -> None:
         if isinstance(value, np.ndarray) and value.shape != (count,):
             raise ValueError(f"{name}: expected a number or {count} numbers (one per time of "
                              f"the path: its segments + 1), got {value.size}")
+
+
+#: id(spec) -> (a weak reference to the spec, its fields when built, the curve the loader
+#: built to validate it). NB: specs are unhashable (they compare by value); an entry goes
+#: when its spec does, before the id can be another's.
+_KEPT_BUILDS: dict[int, tuple[Any, dict[str, Any], Any]] = {}
+
+
+def kept_build(spec: CurveSpec) -> Any:
+    """The curve the loader built while validating ``spec`` (given once: it is let go
+    here), or None if there is none or a field of ``spec`` was set since. Keys written in
+    place are the caller's to compare (:class:`viewer.document.Document` does, for all
+    curves at once)."""
+    kept = _KEPT_BUILDS.pop(id(spec), None)
+    if kept is None or kept[0]() is not spec:
+        return None
+    _, fields_then, curve = kept
+    now = vars(spec)
+    if fields_then.keys() != now.keys() or any(
+            value is not now[name] for name, value in fields_then.items()):
+        return None
+    return curve
+
+
+def validate_scene(scene: Scene, source: str, *, curves: Sequence[int],
+                   built: Mapping[int, Any] | None = None) -> None:
+    """:meth:`Scene.validate` of ``scene`` checking only the curves at ``curves`` (the
+    others were checked before and are unchanged) and building none of ``built`` (curve
+    index → its curve: a curve that builds passes the kind's own checks).
+
+    Raises
+    ------
+    SceneError
+        Named as :meth:`Scene.validate` names it (``curves[i]`` the index in ``scene``).
+    """
+    numbers = list(curves)
+    if getattr(scene, "surfaces", None):
+        # NB: surfaces built from curves name them by index: all curves are checked
+        # (those built are not built again).
+        numbers = list(range(len(scene.curves)))
+    built = built or {}
+    skip = {position: built[index] for position, index in enumerate(numbers) if index in built}
+    data = scene._file_dict(arrays=True, curves=[scene.curves[i] for i in numbers])
+    # The checks that span all curves, with the whole scene's counts.
+    animation = scene.animation.curve
+    try:
+        total, most = sum(len(spec.points) for spec in scene.curves), limit("scene_points")
+        if total > most:
+            raise _limit_problem("curves", f"{total} points in all is more than the limit of "
+                                           f"{most} for one scene", "scene_points")
+        if type(animation) is int and 0 <= animation:
+            if scene.curves and animation >= len(scene.curves):
+                raise _Problem("animation.curve", f"curve {animation} does not exist (the "
+                                                  f"scene has {len(scene.curves)})")
+            data["animation"] = dict(data["animation"], curve=0)
+        _build(_schema.convert(data, limit("points")), skip)
+    except _Problem as problem:
+        match = re.match(r"curves\[(\d+)\](.*)", problem.place, re.DOTALL)
+        if match and int(match.group(1)) < len(numbers):
+            problem.place = f"curves[{numbers[int(match.group(1))]}]{match.group(2)}"
+        raise _scene_error(source, problem) from None
 
 
 def _unicode(value: str, where: str) -> None:

@@ -193,6 +193,11 @@ class Editor:
         """``spec.to_curve()`` of every curve, cached; pass to ``Renderer.draw(curves=...)``."""
         return self.cache.curves()
 
+    @property
+    def document(self) -> CurveCache:
+        """The scene's :class:`viewer.document.Document` (what the window draws from)."""
+        return self.cache
+
     def take_changes(self) -> set[int]:
         """Indices of the curves edited since the last call (the window re-uploads those)."""
         return self.cache.take_changes()
@@ -251,13 +256,16 @@ class Editor:
     # ------------------------------------------------------------------ undo
 
     def _capture(self) -> Any:
-        return (copy.deepcopy(self.scene.curves), copy.deepcopy(self.scene.overlays),
+        # NB: the specs themselves, not copies: an edit replaces the spec it changes (a
+        # drag first replaces it by a copy, then moves keys in that), so the ones held
+        # here stay as they were; an undo step costs a reference per curve.
+        return (tuple(self.scene.curves), copy.copy(self.scene.overlays),
                 self.selection, self.current_curve)
 
     def _apply(self, state: Any) -> None:
         curves, overlays_, selection, current = state
-        self.scene.curves[:] = copy.deepcopy(curves)
-        self.scene.overlays = copy.deepcopy(overlays_)
+        self.scene.curves[:] = curves
+        self.scene.overlays = copy.copy(overlays_)
         self.selection, self.current_curve = selection, current
         self.cache.reset()
         self.hover = None
@@ -501,16 +509,28 @@ class Editor:
             self.history.commit(drag.snapshot)
             drag.committed = True
 
+    def _own_spec(self, index: int) -> CurveSpec:
+        """Curve ``index``'s spec, first replaced by a copy of itself (once per edit
+        step): the undo history holds the one it had, which must stay as it is."""
+        spec = copy.deepcopy(self.scene.curves[index])
+        self.scene.curves[index] = spec
+        return spec
+
     def _move_key(self, drag: Drag, position: np.ndarray) -> None:
         index, key = drag.pick.curve, drag.pick.key
+        spec = self.scene.curves[index]
+        if not drag.committed:
+            spec = self._own_spec(index)
         try:
-            curve = operations.move_key(self.scene.curves[index], key, position)
+            curve = operations.move_key(spec, key, position)
         except Refused as why:
             self.status = str(why)
-            return
+            curve = None
         if curve is not None:
             self._begin_drag_edit(drag)
-            self.cache.set(index, curve)
+            self.cache.set(index, curve, keys=[key])
+        elif not drag.committed:
+            self.scene.curves[index] = drag.snapshot.state[0][index]   # no edit after all
 
     def _move_handle(self, drag: Drag, tip: np.ndarray) -> None:
         index, pick = drag.pick.curve, drag.pick
@@ -796,18 +816,23 @@ class Editor:
         if position.shape != spec.points[key].shape or not np.isfinite(position).all():
             return False
         snapshot = gesture.snapshot if gesture is not None else self.history.snapshot()
+        first = gesture is None or not gesture.committed
+        if first:
+            spec = self._own_spec(index)
         try:
             curve = operations.move_key(spec, key, position)
         except Refused as why:
             self.status = str(why)
-            return False
+            curve = None
         if curve is None:
+            if first:
+                self.scene.curves[index] = snapshot.state[0][index]
             return False
-        if gesture is None or not gesture.committed:
+        if first:
             self.history.commit(snapshot)
             if gesture is not None:
                 gesture.committed = True
-        self.cache.set(index, curve)
+        self.cache.set(index, curve, keys=[key])
         self.status = f"curve {index} key {key}: " + ", ".join(f"{v:.6g}" for v in position)
         return True
 
@@ -908,7 +933,7 @@ class Editor:
         try:
             if reason is not None:
                 raise PermissionError(f"cannot save scene: {reason}")
-            self.scene.save(target)
+            self.cache.save(target)
         except (OSError, ValueError) as error:
             self.report_error(f"NOT saved: {error}")
             self._notice(event="save", path=str(target), ok=False, status=self.status)
@@ -1155,7 +1180,7 @@ class Editor:
         self._autosave_time = now
         began = _time.perf_counter()
         try:
-            self.scene.save(target)
+            self.cache.save(target)
         except (OSError, ValueError) as error:
             self.report_error(f"autosave failed: {error}")
             return None
@@ -1174,7 +1199,7 @@ class Editor:
             return None
         target = self.recovery_path()
         try:
-            self.scene.save(target)
+            self.cache.save(target)
         except (OSError, ValueError) as error:
             return f"splineview: unsaved edits could NOT be kept ({error})"
         self._recovery_written = True
