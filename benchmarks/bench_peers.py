@@ -23,12 +23,20 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
   again, the rest redrawn from its capture) and finishes; matplotlib resamples
   (``curve.sample(16)``), ``set_data`` and ``canvas.draw()``.
 
+- **the public API** (issue 18): ``np.asarray(viewer.render(scene))`` called again on a
+  scene already rendered, and with one key of the middle curve moved in place between
+  calls, against ``canvas.draw()`` + ``np.asarray(canvas.buffer_rgba())``: 100, 1000 and
+  10⁴ curves × 8 keys (one colour, and a colour each), one curve of 10³, 10⁴, 10⁵ keys at
+  3 px. With ``--many N``: N curves × 8 keys loaded from a file (``Scene.load``) and
+  rendered, against ``np.load`` of the same keys, ``curve.sample(16)`` of each and a first
+  draw; then the warm frame. ``--api`` runs only these.
+
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
 grid over the view like glyphs on a page ("page"; also with a colour per curve), or
 spanning the whole view ("spanning", the stress case: every curve crosses the picture);
 single curves of 10³, 10⁴ and 10⁵ keys (3 px).
 
-    .venv/bin/python benchmarks/bench_peers.py [--repeat 7] [--busy]
+    .venv/bin/python benchmarks/bench_peers.py [--repeat 7] [--busy] [--api] [--many 100000]
 
 ``--busy`` runs everything a second time with another process spinning on one core.
 """
@@ -102,7 +110,8 @@ class Splineview:
         depth = self.ctx.depth_renderbuffer(SIZE)
         self.fbo = self.ctx.framebuffer([color], depth)
 
-    def scene(self, keys: list[np.ndarray], width: float, colors: list[str] | None = None):
+    @staticmethod
+    def scene(keys: list[np.ndarray], width: float, colors: list[str] | None = None):
         from viewer.scene import Camera, CurveSpec, Overlays, Scene
 
         colors = colors or ["#1f77b4"] * len(keys)
@@ -265,10 +274,106 @@ def moved_key(repeat: int, sv: Splineview, mpl: Matplotlib) -> list[str]:
     return [row("one key moved in a 10⁴-key curve", times["ours"], times["peer"])]
 
 
-def run(repeat: int) -> list[str]:
+def api_cases(sizes: tuple[int, ...]) -> list[tuple[str, list[np.ndarray], float, list | None]]:
+    """Issue 18's cases: pages of ``sizes`` curves × 8 keys (one colour and a colour each),
+    then one curve of 10³, 10⁴ and 10⁵ keys at 3 px."""
+    rng = np.random.default_rng(18)
+    cases = []
+    for n in sizes:
+        keys = page_keys(n, rng, False)
+        cases.append((f"{n} curves × 8 keys", keys, 1.0, None))
+        cases.append((f"{n} curves × 8 keys, a colour each", keys, 1.0,
+                      [f"#{int(c):06x}" for c in rng.integers(0, 1 << 24, n)]))
+    cases += [(f"1 curve of {n} keys, 3 px", long_keys(n), 3.0, None)
+              for n in (1000, 10_000, 100_000)]
+    return cases
+
+
+def public_api(repeat: int, sv: Splineview, mpl: Matplotlib,
+               sizes: tuple[int, ...] = (100, 1000, 10_000)) -> list[str]:
+    """What a user's script gets: ``np.asarray(viewer.render(scene))`` on a scene already
+    rendered, and with one key moved between calls, against matplotlib's ``canvas.draw()``
+    + ``np.asarray(canvas.buffer_rgba())`` of the same curves (same size and widths)."""
+    import viewer
+
+    lines = []
+    for label, keys, width, colors in api_cases(sizes):
+        scene = sv.scene(keys, width, colors)
+        np.asarray(viewer.render(scene))
+        canvas, collection = mpl.scene([spec.to_curve().sample(16) for spec in scene.curves],
+                                       width, colors)
+        step = {"n": 0}
+        middle = len(scene.curves) // 2
+        key = len(scene.curves[middle].points) // 2
+
+        def moved(scene=scene, middle=middle, key=key) -> None:
+            step["n"] += 1
+            scene.curves[middle].points[key, 1] += 0.25 if step["n"] % 2 else -0.25
+            np.asarray(viewer.render(scene))
+
+        def peer(canvas=canvas) -> None:
+            canvas.draw()
+            np.asarray(canvas.buffer_rgba())
+
+        times = interleaved(repeat, {
+            "ours": lambda scene=scene: np.asarray(viewer.render(scene)),
+            "moved": moved,
+            "peer": peer,
+        })
+        lines.append(row(f"viewer.render again, {label}", times["ours"], times["peer"]))
+        lines.append(row(f"viewer.render, one key moved, {label}", times["moved"],
+                         times["peer"]))
+    return lines
+
+
+def many_curves(repeat: int, mpl: Matplotlib, count: int = 100_000) -> list[str]:
+    """Issue 18 part 3: ``count`` curves × 8 keys, load + first picture (Scene.load of the
+    file and viewer.render, against reading the same keys with np.load, sampling them with
+    ``curve.sample(16)`` and a first ``canvas.draw()``), and the warm frame."""
+    import tempfile
+    from pathlib import Path
+
+    import splines as sp
+    import viewer
+    from viewer.scene import Scene
+
+    folder = Path(tempfile.mkdtemp())
+    keys = page_keys(count, np.random.default_rng(19), False)
+    sv_scene = Splineview.scene(keys, 1.0)
+    sv_scene.save(folder / "many.json")
+    np.save(folder / "many.npy", np.stack(keys))
+    state: dict = {}
+
+    def ours_first() -> None:
+        scene = Scene.load(folder / "many.json")
+        np.asarray(viewer.render(scene))
+        state["scene"] = scene
+
+    def peer_first() -> None:
+        loaded = np.load(folder / "many.npy")
+        samples = [sp.CatmullRomSpline(k, alpha=0.5).sample(16) for k in loaded]
+        canvas, _ = mpl.scene(samples, 1.0)
+        np.asarray(canvas.buffer_rgba())
+        state["canvas"] = canvas
+
+    first = interleaved(max(1, repeat // 3), {"ours": ours_first, "peer": peer_first})
+    warm = interleaved(repeat, {
+        "ours": lambda: np.asarray(viewer.render(state["scene"])),
+        "peer": lambda: (state["canvas"].draw(), np.asarray(state["canvas"].buffer_rgba())),
+    })
+    return [row(f"load + first picture, {count} curves × 8 keys", first["ours"], first["peer"]),
+            row(f"viewer.render again, {count} curves × 8 keys", warm["ours"], warm["peer"])]
+
+
+def run(repeat: int, only_api: bool = False, many: int = 0) -> list[str]:
     sv, mpl = Splineview(), Matplotlib()
     lines = ["| case | splineview ms (min / median) | matplotlib Agg ms (min / median) | "
              "ratio of medians |", "|---|---|---|---|"]
+    lines += public_api(repeat, sv, mpl)
+    if many:
+        lines += many_curves(repeat, mpl, many)
+    if only_api:
+        return lines
     lines += warm_frames(repeat, sv, mpl)
     lines += moved_key(repeat, sv, mpl)
     lines += first_images(repeat)
@@ -280,6 +385,10 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--busy", action="store_true",
                         help="also run with a second process spinning on one core")
+    parser.add_argument("--api", action="store_true",
+                        help="only the public API's cases (viewer.render against Agg)")
+    parser.add_argument("--many", type=int, default=0, metavar="N",
+                        help="also N curves × 8 keys: load + first picture, warm frame")
     args = parser.parse_args()
     os.environ.setdefault("LP_NUM_THREADS", "2")
     from viewer.gl.context import create_offscreen_context
@@ -289,7 +398,7 @@ def main() -> None:
     for busy in ([False, True] if args.busy else [False]):
         print("with one core busy" if busy else "quiet machine")
         with busy_core(busy):
-            print("\n".join(run(args.repeat)))
+            print("\n".join(run(args.repeat, args.api, args.many)))
         print()
 
 

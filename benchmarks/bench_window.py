@@ -14,6 +14,9 @@ them beside it when it opens (figures before that change were of the full 800 ×
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
+import tempfile
 import time
 
 import numpy as np
@@ -30,9 +33,19 @@ def main() -> None:
     parser.add_argument("--kinds", default="catmull-rom,natural")
     parser.add_argument("--curves", type=int, default=1000,
                         help="curves of 8 keys in the many-curves run (0: skip it)")
+    parser.add_argument("--walk", action="store_true",
+                        help="issue 18's case: a random-walk Catmull-Rom curve (dense, "
+                             "self-crossing) instead of the sine, with the marker playing and "
+                             "autosave on (the loop's own call each frame)")
+    parser.add_argument("--profile", action="store_true",
+                        help="print where the frames' time goes (cProfile, top entries)")
     args = parser.parse_args()
     x = np.linspace(0, 800, args.keys)
     points = np.stack([x, 300 + 200 * np.sin(x / 7.0)], axis=1)
+    if args.walk:
+        steps = np.random.default_rng(18).normal(0, 6.0, (args.keys, 2))
+        points = np.cumsum(steps, axis=0)
+        points = 100 + 600 * (points - points.min(0)) / np.ptp(points, axis=0).max()
     runs = [(kind, [CurveSpec(kind, points)], 0, args.keys // 2)
             for kind in args.kinds.split(",")]
     if args.curves:
@@ -44,8 +57,12 @@ def main() -> None:
         runs.append((f"{args.curves} curves", page, args.curves // 2, 3))
     for kind, curves, curve_index, key in runs:
         scene = Scene(size=(800, 600), camera=Camera(bounds=(0, 0, 800, 600)), curves=curves)
-        window = Window(scene, visible=True)
+        folder = tempfile.mkdtemp()
+        scene.save(f"{folder}/scene.json")
+        window = Window(scene, f"{folder}/scene.json", visible=True)
         editor = window.editor
+        if args.walk:
+            editor.toggle_playing()
         for _ in range(3):      # the panel takes its size; a curve under it is framed beside
             window.frame()
         start = editor.scene.curves[curve_index].points[key]
@@ -53,12 +70,20 @@ def main() -> None:
         wx, wy = float(pixel[0]), float(editor.window_size[1] - pixel[1])
         editor.mouse_down(wx, wy, LEFT, time=0.0)
         bytes_before = window.bytes_uploaded
+        profile = cProfile.Profile() if args.profile else None
+        if profile is not None:
+            profile.enable()
         began = time.perf_counter()
         for frame in range(args.frames):
             editor.mouse_move(wx + 0.5 * frame, wy - 0.3 * frame)
+            if args.walk:
+                window._after_events()      # autosave, as the loop calls it every turn
             window.frame()
         window.ctx.finish()
         elapsed = time.perf_counter() - began
+        if profile is not None:
+            profile.disable()
+            pstats.Stats(profile).sort_stats("cumulative").print_stats(18)
         editor.mouse_up(wx, wy, LEFT)
         per_frame = (window.bytes_uploaded - bytes_before) / args.frames
         what = kind if curve_index else f"{kind} {args.keys} keys"
