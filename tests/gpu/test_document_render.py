@@ -191,5 +191,7 @@ def test_a_drag_in_the_editor_repacks_its_key_and_draws_what_a_fresh_renderer_dr
         fresh.draw(scene, SIZE)
         assert ours == target.read(components=3)
     finally:
+        # NB: rebound first: a framebuffer deleted while bound breaks the next one made.
+        gl_ctx.detect_framebuffer(0).use()
         for obj in (target, color, depth, renderer, fresh):
             obj.release()
