@@ -306,7 +306,7 @@ def public_api(repeat: int, sv: Splineview, mpl: Matplotlib,
         middle = len(scene.curves) // 2
         key = len(scene.curves[middle].points) // 2
 
-        def moved(scene=scene, middle=middle, key=key) -> None:
+        def moved(scene=scene, middle=middle, key=key, step=step) -> None:
             step["n"] += 1
             scene.curves[middle].points[key, 1] += 0.25 if step["n"] % 2 else -0.25
             np.asarray(viewer.render(scene))

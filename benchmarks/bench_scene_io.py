@@ -10,7 +10,11 @@ against the standard library reading and writing the same data.
 
 Each figure is the best of ``--repeat`` runs (default 3), in seconds.
 
+``--edits CURVES``: a window's autosave instead — one key moved, then saved, through
+:meth:`Scene.save` and :class:`viewer.document.Document` (which checks only what changed).
+
 Run: .venv/bin/python benchmarks/bench_scene_io.py [--repeat N] [--keys 10000,100000,1000000]
+     .venv/bin/python benchmarks/bench_scene_io.py --edits 1000 --repeat 9
 """
 
 from __future__ import annotations
@@ -61,11 +65,43 @@ def measure(scene: Scene, path: Path, repeat: int) -> dict[str, float]:
     return times
 
 
+def edit_and_save(curves: int, repeat: int) -> None:
+    """A window's autosave: one key moved, then the scene saved, ``curves`` curves × 8
+    keys. :meth:`Scene.save` validates (and builds) every curve; :meth:`Document.save`
+    only the one that changed since its last save. Interleaved, milliseconds."""
+    from viewer.document import Document
+
+    generator = np.random.default_rng(7)
+    scene = Scene(curves=[CurveSpec("catmull-rom", generator.uniform(0, 100, (8, 2)),
+                                    alpha=0.5) for _ in range(curves)])
+    folder = Path(tempfile.mkdtemp())
+    document = Document(scene)
+    document.save(folder / "document.json")
+    times: dict[str, list[float]] = {"Scene.save": [], "Document.save": []}
+    for step in range(repeat):
+        scene.curves[curves // 2].points[3, 0] += 0.5 if step % 2 else -0.5
+        # NB: the document's save comes first: it finds the moved key itself.
+        for name, save in (("Document.save", document.save), ("Scene.save", scene.save)):
+            start = time.perf_counter()
+            save(folder / f"{name}.json")
+            times[name].append(1e3 * (time.perf_counter() - start))
+    assert (folder / "Scene.save.json").read_bytes() == (folder / "Document.save.json"
+                                                        ).read_bytes()
+    for name, values in times.items():
+        print(f"{name}, one key moved, {curves} curves × 8 keys: min {min(values):.1f} ms, "
+              f"median {sorted(values)[len(values) // 2]:.1f} ms")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--keys", default="10000,100000,1000000")
+    parser.add_argument("--edits", type=int, default=0, metavar="CURVES",
+                        help="only the autosave case: one key moved then saved, CURVES curves")
     options = parser.parse_args()
+    if options.edits:
+        edit_and_save(options.edits, max(options.repeat, 5))
+        return
     generator = np.random.default_rng(0)
     folder = Path(tempfile.mkdtemp())
     print(f"python {platform.python_version()}, numpy {np.__version__}, "
