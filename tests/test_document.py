@@ -175,3 +175,22 @@ def test_undo_holds_the_specs_an_edit_replaced():
     editor.redo()
     np.testing.assert_array_equal(scene.curves[0].points, moved)
     _same_curve(editor.document, scene)
+
+
+def test_the_text_kept_per_curve_is_the_scenes_own_after_every_edit():
+    scene = _scene()
+    document = Document(scene)
+    assert document.dumps() == scene.dumps()
+    edits = [
+        lambda: scene.curves[0].points.__setitem__(2, (1.5, 2.5)),
+        lambda: setattr(scene.curves[1], "bias", 0.25),
+        lambda: scene.curves[1].tension.__setitem__(0, -0.5),
+        lambda: setattr(scene.curves[3], "name", "curve ü"),
+        lambda: scene.curves.append(CurveSpec("natural", np.random.default_rng(2).uniform(
+            0, 1, (40, 3)))),
+        lambda: scene.curves.pop(0),
+        lambda: setattr(scene, "background", "#000000"),
+    ]
+    for edit in edits:
+        edit()
+        assert document.dumps() == scene.dumps()

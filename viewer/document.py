@@ -575,12 +575,22 @@ class Document:
 
     def dumps(self) -> str:
         """The scene's file text (:meth:`viewer.scene.Scene.dumps`), validated by
-        :meth:`validate`."""
+        :meth:`validate`; each curve's text is kept per revision, so only the curves
+        changed since the last call are written out again."""
+        from viewer.scene.model import curve_text
+
         self.validate()
-        return self.scene.dumps(validated=True)
+        objects = self._curves.objects
+
+        def text(index: int, spec: Any) -> str:
+            return objects[index].memo("file text", lambda: curve_text(spec))
+
+        return self.scene.dumps(validated=True, curve_texts=text)
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the scene file atomically (:meth:`viewer.scene.Scene.save`), validated by
-        :meth:`validate`: what is unchanged since the last save is not checked again."""
-        self.validate()
-        self.scene.save(path, validated=True)
+        """Write the scene file atomically (as :meth:`viewer.scene.Scene.save` does) from
+        :meth:`dumps`: what is unchanged since the last save is neither checked nor
+        written out again."""
+        from viewer.scene.model import _atomic_write
+
+        _atomic_write(os.fspath(path), self.dumps().encode("utf-8"))

@@ -37,7 +37,7 @@ import sys
 import tempfile
 import uuid
 import weakref
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
@@ -981,12 +981,14 @@ class Scene:
         """
         Scene.from_dict(self._file_dict(arrays=True), source)
 
-    def dumps(self, *, validated: bool = False) -> str:
+    def dumps(self, *, validated: bool = False,
+              curve_texts: Callable[[int, CurveSpec], str] | None = None) -> str:
         """The scene as JSON text: indented, one point per line, floats exact (``repr``).
 
         ``validated=True``: the caller has just validated the scene as it is
         (:meth:`viewer.document.Document.dumps` does, per curve changed) and it is not
-        checked again.
+        checked again. ``curve_texts(index, spec)``: the text of a curve
+        (:func:`curve_text` of it; a document keeps it per revision of the curve).
 
         Raises
         ------
@@ -1000,27 +1002,15 @@ class Scene:
         """
         if not validated:
             self.validate()
-        data = self.to_dict()
-        # NB: json's indenting encoder is pure Python; the point arrays, which can hold
-        # millions of rows, are encoded by msgspec instead (floats exact, as repr) and
-        # spliced in.
+        texts = [curve_text(spec) if curve_texts is None else curve_texts(index, spec)
+                 for index, spec in enumerate(self.curves)]
+        data = self._file_dict(arrays=False, curves=[])
         token = uuid.uuid4().hex
-        arrays: list[str] = []
-        for curve in data["curves"]:
-            for name, value in curve.items():
-                if isinstance(value, list) and value and (
-                    isinstance(value[0], list) or len(value) > 8
-                ):
-                    text = msgspec.json.encode(value).decode().replace(",", ", ")
-                    if isinstance(value[0], list):
-                        text = text.replace("], [", "],\n        [")
-                        text = "[\n        " + text[1:-1] + "\n      ]"
-                    curve[name] = f"@{token}-{len(arrays)}@"
-                    arrays.append(text)
+        data["curves"] = [f"@{token}-{index}@" for index in range(len(texts))]
         text = json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False)
-        text = re.sub(r"\[\s+([-+.0-9eE,\s]*?)\s+\]", _one_line, text)
+        text = re.sub(_NUMBER_LIST, _one_line, text)
         parts = re.split(f'"@{token}-([0-9]+)@"', text)
-        parts[1::2] = [arrays[int(index)] for index in parts[1::2]]
+        parts[1::2] = [texts[int(index)] for index in parts[1::2]]
         return "".join(parts) + "\n"
 
     def save(self, path: str | os.PathLike[str], *, validated: bool = False) -> None:
@@ -1238,6 +1228,52 @@ def _curve_dict(spec: CurveSpec, arrays: bool = False) -> dict[str, Any]:
         if name in ("closed", "color", "width") or not _equal(value, default):
             data[name] = plain(value)
     return data
+
+
+#: A list of numbers that json's indenting encoder spread over several lines.
+_NUMBER_LIST = re.compile(r"\[\s+([-+.0-9eE,\s]*?)\s+\]")
+
+
+def curve_text(spec: CurveSpec) -> str:
+    """The text of one curve in a scene file (:meth:`Scene.dumps` joins them), indented
+    for its place in the file's ``curves`` list.
+
+    Examples
+    --------
+    >>> print(curve_text(CurveSpec("bezier", [[0, 0], [1, 2], [3, 2], [4, 0]])))
+    {
+          "kind": "bezier",
+          "points": [
+            [0.0, 0.0],
+            [1.0, 2.0],
+            [3.0, 2.0],
+            [4.0, 0.0]
+          ],
+          "closed": false,
+          "color": "#1f77b4",
+          "width": 3.0
+        }
+    """
+    curve = _curve_dict(spec)
+    # NB: json's indenting encoder is pure Python; the point arrays, which can hold
+    # millions of rows, are encoded by msgspec instead (floats exact, as repr) and
+    # spliced in.
+    token = uuid.uuid4().hex
+    arrays: list[str] = []
+    for name, value in curve.items():
+        if isinstance(value, list) and value and (isinstance(value[0], list) or len(value) > 8):
+            text = msgspec.json.encode(value).decode().replace(",", ", ")
+            if isinstance(value[0], list):
+                text = text.replace("], [", "],\n        [")
+                text = "[\n        " + text[1:-1] + "\n      ]"
+            curve[name] = f"@{token}-{len(arrays)}@"
+            arrays.append(text)
+    text = json.dumps(curve, indent=2, allow_nan=False, ensure_ascii=False)
+    # Its place in the file: two levels down (the scene, its curves).
+    text = re.sub(_NUMBER_LIST, _one_line, text.replace("\n", "\n    "))
+    parts = re.split(f'"@{token}-([0-9]+)@"', text)
+    parts[1::2] = [arrays[int(index)] for index in parts[1::2]]
+    return "".join(parts)
 
 
 def _one_line(match: re.Match[str]) -> str:
