@@ -1,0 +1,138 @@
+"""Frames per second of the window users run, driven by real X events (xdotool): a key
+dragged while the marker plays, with points and control graph shown and autosave on.
+
+The scene: a random-walk Catmull-Rom curve of ``--keys`` keys (dense, self-crossing) in an
+800×600 window, or ``--curves N`` curves × 8 keys (the ``page`` of bench_peers.py). The
+window runs as users run it (``python -m viewer.app.window scene.json``: its own event
+loop, the ImGui panel, the recovery copy written within a second of an edit); its debug
+log (``SPLINEVIEW_WINDOW_LOG``) reports its frame count every 30 frames, and frames per
+second are counted from those records over the drag's wall time. ``--root`` runs another
+tree of the code (an A/B against the code before).
+
+Needs a display and xdotool:
+
+    Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp -noreset 3>display &
+    DISPLAY=:$(cat display) LP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_window_x.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def walk_scene(keys: int) -> dict:
+    steps = np.random.default_rng(18).normal(0, 6.0, (keys, 2))
+    points = np.cumsum(steps, axis=0)
+    points = (300, 100) + 450 * (points - points.min(0)) / np.ptp(points, axis=0).max()
+    return {"version": 1, "size": [800, 600], "camera": {"mode": "2d",
+            "bounds": [0, 0, 800, 600]},
+            "curves": [{"kind": "catmull-rom", "points": points.tolist(), "width": 2.0}]}
+
+
+def page_scene(count: int) -> dict:
+    rng = np.random.default_rng(7)
+    columns = int(np.ceil(np.sqrt(count * 800 / 600)))
+    cell = np.array([800 / columns, 600 / int(np.ceil(count / columns))])
+    curves = [{"kind": "catmull-rom", "width": 1.0, "points": (
+        (np.array([i % columns, i // columns]) + rng.uniform(0.1, 0.9, (8, 2))) * cell).tolist()}
+        for i in range(count)]
+    return {"version": 1, "size": [800, 600], "camera": {"mode": "2d",
+            "bounds": [0, 0, 800, 600]}, "curves": curves}
+
+
+def records(log: Path) -> list[dict]:
+    if not log.exists():
+        return []
+    return [json.loads(line) for line in log.read_text().splitlines() if line.strip()]
+
+
+def xdotool(*args: str) -> str:
+    return subprocess.run(["xdotool", *args], capture_output=True, text=True, check=True,
+                          timeout=60).stdout
+
+
+def measure(data: dict, key: tuple[int, int], root: Path, seconds: float) -> tuple[float, int]:
+    folder = Path(tempfile.mkdtemp())
+    (folder / "scene.json").write_text(json.dumps(data))
+    log = folder / "window.log"
+    env = {**os.environ, "SPLINEVIEW_WINDOW_LOG": str(log), "PYTHONPATH": str(root)}
+    process = subprocess.Popen([sys.executable, "-m", "viewer.app.window", "scene.json"],
+                               cwd=folder, env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not any(r["event"] == "ready" for r in records(log)):
+            if time.monotonic() > deadline or process.poll() is not None:
+                raise SystemExit(f"the window did not start: {process.stderr.read()}")
+            time.sleep(0.1)
+        window = xdotool("search", "--sync", "--onlyvisible", "--pid",
+                         str(process.pid)).split()[0]
+        xdotool("windowmove", window, "0", "0")
+        xdotool("windowfocus", "--sync", window)
+        time.sleep(1.0)
+        xdotool("key", "--window", window, "space")        # the marker plays
+        curve, index = key
+        point = data["curves"][curve]["points"][index]
+        x, y = int(point[0]), int(600 - point[1])
+        steps = max(int(seconds / 0.02), 2)
+        words = ["mousemove", "--window", window, str(x), str(y), "mousedown", "1"]
+        for step in range(1, steps):
+            words += ["sleep", "0.02", "mousemove", "--window", window,
+                      str(max(x + int(40 * np.sin(step / 15)), 0)),
+                      str(max(y + int(30 * np.cos(step / 11)), 0))]
+        words += ["mouseup", "1"]
+        seen: list[tuple[float, int]] = []
+        drag = subprocess.Popen(["xdotool", *words])
+        count = len([r for r in records(log) if r["event"] == "stats"])
+        # NB: the log counts frames by 30: from the first count seen during the drag to
+        # the last, which may come just after it (the window drains its events first).
+        while drag.poll() is None or len(seen) < 2:
+            found = [r for r in records(log) if r["event"] == "stats"]
+            if len(found) > count:
+                count = len(found)
+                seen.append((time.monotonic(), found[-1]["frame"]))
+            if drag.poll() is not None and seen and time.monotonic() - seen[-1][0] > 60:
+                break
+            time.sleep(0.02)
+        saves = sum(r["event"] == "autosave" for r in records(log))
+        if len(seen) < 2:
+            return float("nan"), saves
+        (t0, f0), (t1, f1) = seen[0], seen[-1]
+        return (f1 - f0) / (t1 - t0), saves
+    finally:
+        xdotool("key", "ctrl+q")
+        try:
+            process.wait(30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--keys", type=int, default=10_000)
+    parser.add_argument("--curves", type=int, default=1000, help="0: skip the page")
+    parser.add_argument("--seconds", type=float, default=25.0)
+    parser.add_argument("--root", type=Path, default=ROOT)
+    args = parser.parse_args()
+    runs = [(f"random walk of {args.keys} keys", walk_scene(args.keys), (0, args.keys // 2))]
+    if args.curves:
+        runs.append((f"{args.curves} curves × 8 keys", page_scene(args.curves),
+                     (args.curves - 1, 3)))
+    for label, data, key in runs:
+        rate, saves = measure(data, key, args.root, args.seconds)
+        print(f"{label}: {rate:.1f} frames/s while dragging a key (marker playing, "
+              f"{saves} autosaves), code from {args.root}")
+
+
+if __name__ == "__main__":
+    main()
