@@ -194,3 +194,23 @@ def test_the_text_kept_per_curve_is_the_scenes_own_after_every_edit():
     for edit in edits:
         edit()
         assert document.dumps() == scene.dumps()
+
+
+def test_surfaces_are_tracked_too_and_move_the_documents_revision():
+    from viewer.scene.model import SurfaceSpec
+
+    scene = _scene()
+    x, y = np.mgrid[0:4, 0:4].astype(float)
+    scene.surfaces.append(SurfaceSpec(net=np.dstack([x, y, x * y])))
+    document = Document(scene)
+    revision = document.revision
+    assert document.update() == {} and document.revision == revision
+    scene.surfaces[0].net[1, 2, 2] = 5.0           # written in place
+    document.update()
+    assert document.revision != revision
+    revision = document.revision
+    scene.surfaces[0].color = "#ff0000"
+    document.update()
+    assert document.revision != revision
+    surfaces = document._collections["surfaces"].objects[0].built
+    assert surfaces[0].patches == (1, 1)

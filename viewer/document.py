@@ -48,7 +48,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Document", "SceneObject", "CurveObject", "OBJECT_KINDS", "Changes"]
+__all__ = ["Document", "SceneObject", "CurveObject", "SurfaceObject", "OBJECT_KINDS",
+           "Changes"]
 
 #: Per changed object index: the keys that moved (a sorted tuple) or None for "anything
 #: may have changed" (rebuild it whole).
@@ -82,10 +83,12 @@ class SceneObject:
     bulk_field: str | None = None
 
     __slots__ = ("spec", "revision", "moved", "_built", "_fields", "_arrays", "derived",
-                 "validated")
+                 "validated", "scene")
 
-    def __init__(self, spec: Any, built: Any = None) -> None:
+    def __init__(self, spec: Any, built: Any = None, scene: Any = None) -> None:
         self.spec = spec
+        #: The scene the object is in (what a surface built from curves reads).
+        self.scene = scene
         self.revision = next(_REVISIONS)
         self.moved: tuple[int, tuple[int, ...]] | None = None
         self._built = built
@@ -127,7 +130,7 @@ class SceneObject:
     def built(self) -> Any:
         """The built form (made now if it was not yet)."""
         if self._built is None:
-            self._built = self.build_spec(self.spec)
+            self._built = self.build_spec(self.spec, self.scene)
         return self._built
 
     @property
@@ -135,7 +138,8 @@ class SceneObject:
         return self._built is not None
 
     @staticmethod
-    def build_spec(spec: Any) -> Any:
+    def build_spec(spec: Any, scene: Any) -> Any:
+        """The built form of ``spec`` (an entry of ``scene``'s list)."""
         raise NotImplementedError
 
     def memo(self, name: str, build: Callable[[], Any]) -> Any:
@@ -160,17 +164,31 @@ class CurveObject(SceneObject):
     __slots__ = ()
 
     @staticmethod
-    def build_spec(spec: Any) -> Any:
+    def build_spec(spec: Any, scene: Any) -> Any:
         # NB: coordinates near float64's limit overflow inside the spline math; that is
         # reported by the layers with the scene path (check_representable), not here.
         with np.errstate(over="ignore", invalid="ignore"):
             return spec.to_curve()
 
 
-#: The kinds of object a document tracks, one per scene list. A new kind (surfaces) is a
-#: SceneObject subclass added here; the document, the undo history and the files treat
-#: it as they treat curves.
-OBJECT_KINDS: list[type[SceneObject]] = [CurveObject]
+class SurfaceObject(SceneObject):
+    """A surface of ``scene.surfaces``: its built form is ``spec.to_surfaces(scene)`` (a
+    list of ``splines.Surface``). Tracked for changes like a curve (its arrays compared
+    one by one); a surface built from curves also changes whenever they do, which moves
+    the document's revision too."""
+
+    collection = "surfaces"
+    __slots__ = ()
+
+    @staticmethod
+    def build_spec(spec: Any, scene: Any) -> Any:
+        return spec.to_surfaces(scene)
+
+
+#: The kinds of object a document tracks, one per scene list. A new kind is a
+#: SceneObject subclass added here; the document tracks, builds and revises it as it does
+#: curves.
+OBJECT_KINDS: list[type[SceneObject]] = [CurveObject, SurfaceObject]
 
 
 def _same_fields(old: dict[str, Any], new: dict[str, Any]) -> bool:
@@ -203,6 +221,7 @@ class _Collection:
 
     def __init__(self, kind: type[SceneObject]) -> None:
         self.kind = kind
+        self.scene: Any = None
         self.objects: list[SceneObject] = []
         self._bulk: np.ndarray | None = None          # the bulk arrays seen last, raveled
         self._offsets = np.zeros(1, dtype=np.int64)    # (objects + 1,) starts in _bulk
@@ -213,7 +232,8 @@ class _Collection:
         self._has_arrays = True
 
     def specs(self, scene: Any) -> list[Any]:
-        return getattr(scene, self.kind.collection)
+        self.scene = scene
+        return getattr(scene, self.kind.collection, ())
 
     def adopt(self, specs: Sequence[Any], take_built: bool) -> list[int] | None:
         """Match the objects to ``specs`` by identity. Returns the positions now holding
@@ -229,7 +249,8 @@ class _Collection:
         for position, spec in enumerate(specs):
             before, found = known.pop(id(spec), (None, None))
             if found is None or found.spec is not spec:
-                found = self.kind(spec, _take_built(spec) if take_built else None)
+                found = self.kind(spec, _take_built(spec) if take_built and
+                                  self.kind is CurveObject else None, self.scene)
             elif self._bulk is not None:
                 old[position] = self._bulk[self._offsets[before]:self._offsets[before + 1]]
             if before != position:
@@ -524,7 +545,7 @@ class Document:
         """The owner appended a curve to ``scene.curves``; ``curve`` is its built form."""
         collection = self._curves
         spec = collection.specs(self.scene)[-1]
-        collection.objects.append(CurveObject(spec, curve))
+        collection.objects.append(CurveObject(spec, curve, self.scene))
         collection.snapshot_bulk()
         self.revision = self.layout = next(_REVISIONS)
         self._pending.add(len(collection.objects) - 1)
