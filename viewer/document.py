@@ -13,9 +13,10 @@ from the plain data themselves:
   says which keys moved, so that a GPU batch repacks those keys and compares nothing;
 - an editor that knows what it changed says so (:meth:`Document.set`, with the keys a
   drag moved), and nothing is compared at all;
-- :meth:`Document.save` and :meth:`Document.dumps` check only the objects changed since
-  the last check (an object that built is a valid curve; the loader's checks are kept):
-  saving and autosave serialize without building any curve again.
+- :meth:`Document.save` and :meth:`Document.dumps` run the scene's checks without
+  building again the curves built here (a curve that built is a valid curve; the
+  loader's builds are kept), and join each curve's file text, kept per revision: saving
+  and autosave build nothing and write out only the curves changed.
 
 Change detection is exact, not a heuristic: a spec's fields are compared by identity
 against the values seen last (the document holds those values, so no identity can be
@@ -577,8 +578,8 @@ class Document:
     # ------------------------------------------------------------------ files
 
     def validate(self, source: str = "<scene>") -> None:
-        """:meth:`viewer.scene.Scene.validate`, checking only the curves changed since
-        their last check; a curve this document built needs no second build.
+        """:meth:`viewer.scene.Scene.validate`, without building again the curves this
+        document has built (each from its spec as it is now).
 
         Raises
         ------
@@ -588,11 +589,10 @@ class Document:
 
         self.update()
         objects = self._curves.objects
-        unchecked = [i for i, o in enumerate(objects) if o.validated != o.revision]
-        built = {i: objects[i]._built for i in unchecked if objects[i].is_built}
-        validate_scene(self.scene, source, curves=unchecked, built=built)
-        for index in unchecked:
-            objects[index].validated = objects[index].revision
+        validate_scene(self.scene, source,
+                       built={i: o._built for i, o in enumerate(objects) if o.is_built})
+        for obj in objects:
+            obj.validated = obj.revision
 
     def dumps(self) -> str:
         """The scene's file text (:meth:`viewer.scene.Scene.dumps`), validated by

@@ -1593,42 +1593,20 @@ def kept_build(spec: CurveSpec) -> Any:
     return curve
 
 
-def validate_scene(scene: Scene, source: str, *, curves: Sequence[int],
-                   built: Mapping[int, Any] | None = None) -> None:
-    """:meth:`Scene.validate` of ``scene`` checking only the curves at ``curves`` (the
-    others were checked before and are unchanged) and building none of ``built`` (curve
-    index → its curve: a curve that builds passes the kind's own checks).
+def validate_scene(scene: Scene, source: str, *, built: Mapping[int, Any] | None = None
+                   ) -> None:
+    """:meth:`Scene.validate` of ``scene`` building none of the curves in ``built`` (curve
+    index → its curve, built from the spec as it is: a curve that builds passes the kind's
+    own checks, and the others are made with it).
 
     Raises
     ------
     SceneError
-        Named as :meth:`Scene.validate` names it (``curves[i]`` the index in ``scene``).
+        As :meth:`Scene.validate` raises it.
     """
-    numbers = list(curves)
-    if getattr(scene, "surfaces", None):
-        # NB: surfaces built from curves name them by index: all curves are checked
-        # (those built are not built again).
-        numbers = list(range(len(scene.curves)))
-    built = built or {}
-    skip = {position: built[index] for position, index in enumerate(numbers) if index in built}
-    data = scene._file_dict(arrays=True, curves=[scene.curves[i] for i in numbers])
-    # The checks that span all curves, with the whole scene's counts.
-    animation = scene.animation.curve
     try:
-        total, most = sum(len(spec.points) for spec in scene.curves), limit("scene_points")
-        if total > most:
-            raise _limit_problem("curves", f"{total} points in all is more than the limit of "
-                                           f"{most} for one scene", "scene_points")
-        if type(animation) is int and 0 <= animation:
-            if scene.curves and animation >= len(scene.curves):
-                raise _Problem("animation.curve", f"curve {animation} does not exist (the "
-                                                  f"scene has {len(scene.curves)})")
-            data["animation"] = dict(data["animation"], curve=0)
-        _build(_schema.convert(data, limit("points")), skip)
+        _build(_schema.convert(scene._file_dict(arrays=True), limit("points")), built)
     except _Problem as problem:
-        match = re.match(r"curves\[(\d+)\](.*)", problem.place, re.DOTALL)
-        if match and int(match.group(1)) < len(numbers):
-            problem.place = f"curves[{numbers[int(match.group(1))]}]{match.group(2)}"
         raise _scene_error(source, problem) from None
 
 
