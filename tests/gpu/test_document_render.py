@@ -195,3 +195,23 @@ def test_a_drag_in_the_editor_repacks_its_key_and_draws_what_a_fresh_renderer_dr
         gl_ctx.detect_framebuffer(0).use()
         for obj in (target, color, depth, renderer, fresh):
             obj.release()
+
+
+def test_a_surface_written_in_place_between_renders_is_drawn_anew(gl_ctx):
+    from viewer.scene.model import SurfaceSpec
+
+    x, y = np.mgrid[0:4, 0:4].astype(float)
+    scene = Scene(size=SIZE, camera=Camera(mode="3d", eye=(6, -6, 6), target=(1.5, 1.5, 0),
+                                           up=(0, 0, 1)),
+                  surfaces=[SurfaceSpec(net=np.dstack([x, y, 0.3 * x * y]))])
+    before = np.asarray(viewer.render(scene))
+    scene.surfaces[0].net[1, 2, 2] += 2.0
+    ours = np.asarray(viewer.render(scene))
+    fresh = Renderer(gl_ctx)
+    try:
+        expected = np.asarray(fresh.render_image(scene))
+    finally:
+        fresh.release()
+    assert (ours != before).any()
+    differ = np.abs(ours.astype(int) - expected).max(axis=2)
+    assert np.count_nonzero(differ > 2) == 0
