@@ -41,11 +41,13 @@ def walk_scene(keys: int) -> dict:
 
 
 def page_scene(count: int) -> dict:
+    """``count`` curves in grid cells right of the panel (x from 300: nothing under the
+    panel, so the window keeps the scene's own view and the keys' window positions)."""
     rng = np.random.default_rng(7)
-    columns = int(np.ceil(np.sqrt(count * 800 / 600)))
-    cell = np.array([800 / columns, 600 / int(np.ceil(count / columns))])
-    curves = [{"kind": "catmull-rom", "width": 1.0, "points": (
-        (np.array([i % columns, i // columns]) + rng.uniform(0.1, 0.9, (8, 2))) * cell).tolist()}
+    columns = int(np.ceil(np.sqrt(count * 480 / 580)))
+    cell = np.array([480 / columns, 580 / int(np.ceil(count / columns))])
+    curves = [{"kind": "catmull-rom", "width": 1.0, "points": ((300, 10) + (
+        np.array([i % columns, i // columns]) + rng.uniform(0.1, 0.9, (8, 2))) * cell).tolist()}
         for i in range(count)]
     return {"version": 1, "size": [800, 600], "camera": {"mode": "2d",
             "bounds": [0, 0, 800, 600]}, "curves": curves}
