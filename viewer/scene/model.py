@@ -36,6 +36,8 @@ import stat
 import sys
 import tempfile
 import uuid
+import weakref
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
@@ -609,6 +611,11 @@ def _built_surface(source: dict[str, Any], scene: Scene | None) -> splines.Surfa
                          ) from None
 
 
+#: Each field of CurveSpec after kind and points, with its default (what files leave out).
+_CURVE_DEFAULTS = tuple((f.name, getattr(CurveSpec("natural", np.zeros((1, 2))), f.name))
+                        for f in fields(CurveSpec)[2:])
+
+
 @dataclass
 class Camera:
     """How the scene maps to the image.
@@ -926,9 +933,11 @@ class Scene:
         """
         return self._file_dict(arrays=False)
 
-    def _file_dict(self, arrays: bool) -> dict[str, Any]:
+    def _file_dict(self, arrays: bool, curves: Sequence[CurveSpec] | None = None
+                   ) -> dict[str, Any]:
         """:meth:`to_dict`; with ``arrays=True`` the large float arrays of the curves stay
-        numpy arrays (validation checks them in numpy instead of element by element)."""
+        numpy arrays (validation checks them in numpy instead of element by element);
+        with ``curves``, those instead of all the scene's."""
         camera = {"mode": self.camera.mode}
         camera_defaults = Camera()
         mode_fields = ("bounds",) if self.camera.mode == "2d" else ("eye", "target", "up", "fov")
@@ -944,7 +953,8 @@ class Scene:
             # NB: automatic overlays (None) are left out, so files stay as they were.
             "overlays": {f.name: value for f in fields(Overlays)
                          if (value := getattr(self.overlays, f.name)) is not None},
-            "curves": [_curve_dict(spec, arrays) for spec in self.curves],
+            "curves": [_curve_dict(spec, arrays)
+                       for spec in (self.curves if curves is None else curves)],
             # NB: the animation fields added for moving objects only when set, so files
             # without them stay as they were.
             "animation": {
@@ -971,8 +981,14 @@ class Scene:
         """
         Scene.from_dict(self._file_dict(arrays=True), source)
 
-    def dumps(self) -> str:
+    def dumps(self, *, validated: bool = False,
+              curve_texts: Callable[[int, CurveSpec], str] | None = None) -> str:
         """The scene as JSON text: indented, one point per line, floats exact (``repr``).
+
+        ``validated=True``: the caller has just validated the scene as it is
+        (:meth:`viewer.document.Document.dumps` does, per curve changed) and it is not
+        checked again. ``curve_texts(index, spec)``: the text of a curve
+        (:func:`curve_text` of it; a document keeps it per revision of the curve).
 
         Raises
         ------
@@ -984,31 +1000,20 @@ class Scene:
         >>> print(Scene().dumps().splitlines()[1])
           "version": 1,
         """
-        self.validate()
-        data = self.to_dict()
-        # NB: json's indenting encoder is pure Python; the point arrays, which can hold
-        # millions of rows, are encoded by msgspec instead (floats exact, as repr) and
-        # spliced in.
+        if not validated:
+            self.validate()
+        texts = [curve_text(spec) if curve_texts is None else curve_texts(index, spec)
+                 for index, spec in enumerate(self.curves)]
+        data = self._file_dict(arrays=False, curves=[])
         token = uuid.uuid4().hex
-        arrays: list[str] = []
-        for curve in data["curves"]:
-            for name, value in curve.items():
-                if isinstance(value, list) and value and (
-                    isinstance(value[0], list) or len(value) > 8
-                ):
-                    text = msgspec.json.encode(value).decode().replace(",", ", ")
-                    if isinstance(value[0], list):
-                        text = text.replace("], [", "],\n        [")
-                        text = "[\n        " + text[1:-1] + "\n      ]"
-                    curve[name] = f"@{token}-{len(arrays)}@"
-                    arrays.append(text)
+        data["curves"] = [f"@{token}-{index}@" for index in range(len(texts))]
         text = json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False)
-        text = re.sub(r"\[\s+([-+.0-9eE,\s]*?)\s+\]", _one_line, text)
+        text = re.sub(_NUMBER_LIST, _one_line, text)
         parts = re.split(f'"@{token}-([0-9]+)@"', text)
-        parts[1::2] = [arrays[int(index)] for index in parts[1::2]]
+        parts[1::2] = [texts[int(index)] for index in parts[1::2]]
         return "".join(parts) + "\n"
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | os.PathLike[str], *, validated: bool = False) -> None:
         """Write the scene file atomically, keeping an existing file's permissions.
 
         The text goes to a temporary file in the same folder, is flushed to disk
@@ -1031,7 +1036,7 @@ class Scene:
         >>> target.read_text().startswith('{\\n  "version": 1')
         True
         """
-        _atomic_write(os.fspath(path), self.dumps().encode("utf-8"))
+        _atomic_write(os.fspath(path), self.dumps(validated=validated).encode("utf-8"))
 
     def _repr_png_(self) -> bytes | None:
         """Jupyter's image of the scene, from the renderer registered by ``import viewer``.
@@ -1217,14 +1222,58 @@ def _curve_dict(spec: CurveSpec, arrays: bool = False) -> dict[str, Any]:
             return value
         return _plain(value)
 
-    defaults = CurveSpec(spec.kind, np.zeros((1, 2)))
     data: dict[str, Any] = {"kind": spec.kind, "points": plain(spec.points)}
-    for f in fields(CurveSpec)[2:]:
-        value = getattr(spec, f.name)
-        always = f.name in ("closed", "color", "width")
-        if always or not _equal(value, getattr(defaults, f.name)):
-            data[f.name] = plain(value)
+    for name, default in _CURVE_DEFAULTS:
+        value = getattr(spec, name)
+        if name in ("closed", "color", "width") or not _equal(value, default):
+            data[name] = plain(value)
     return data
+
+
+#: A list of numbers that json's indenting encoder spread over several lines.
+_NUMBER_LIST = re.compile(r"\[\s+([-+.0-9eE,\s]*?)\s+\]")
+
+
+def curve_text(spec: CurveSpec) -> str:
+    """The text of one curve in a scene file (:meth:`Scene.dumps` joins them), indented
+    for its place in the file's ``curves`` list.
+
+    Examples
+    --------
+    >>> print(curve_text(CurveSpec("bezier", [[0, 0], [1, 2], [3, 2], [4, 0]])))
+    {
+          "kind": "bezier",
+          "points": [
+            [0.0, 0.0],
+            [1.0, 2.0],
+            [3.0, 2.0],
+            [4.0, 0.0]
+          ],
+          "closed": false,
+          "color": "#1f77b4",
+          "width": 3.0
+        }
+    """
+    curve = _curve_dict(spec)
+    # NB: json's indenting encoder is pure Python; the point arrays, which can hold
+    # millions of rows, are encoded by msgspec instead (floats exact, as repr) and
+    # spliced in.
+    token = uuid.uuid4().hex
+    arrays: list[str] = []
+    for name, value in curve.items():
+        if isinstance(value, list) and value and (isinstance(value[0], list) or len(value) > 8):
+            text = msgspec.json.encode(value).decode().replace(",", ", ")
+            if isinstance(value[0], list):
+                text = text.replace("], [", "],\n        [")
+                text = "[\n        " + text[1:-1] + "\n      ]"
+            curve[name] = f"@{token}-{len(arrays)}@"
+            arrays.append(text)
+    text = json.dumps(curve, indent=2, allow_nan=False, ensure_ascii=False)
+    # Its place in the file: two levels down (the scene, its curves).
+    text = re.sub(_NUMBER_LIST, _one_line, text.replace("\n", "\n    "))
+    parts = re.split(f'"@{token}-([0-9]+)@"', text)
+    parts[1::2] = [arrays[int(index)] for index in parts[1::2]]
+    return "".join(parts)
 
 
 def _one_line(match: re.Match[str]) -> str:
@@ -1269,8 +1318,9 @@ def _keys_of(scene: Scene) -> np.ndarray:
 # --------------------------------------------------------------------------- from the file types
 
 
-def _build(document: Any) -> Scene:
-    """The Scene of a decoded file, after the checks that span fields.
+def _build(document: Any, built: Mapping[int, Any] | None = None) -> Scene:
+    """The Scene of a decoded file, after the checks that span fields (``built``: curve
+    index → its curve, known to build, checked without building it again).
 
     Raises
     ------
@@ -1286,7 +1336,9 @@ def _build(document: Any) -> Scene:
         scene.camera = _camera(Camera(**_schema.given(given["camera"])))
     if "overlays" in given:
         scene.overlays = Overlays(**_schema.given(given["overlays"]))
-    scene.curves = [_curve(curve, f"curves[{i}]") for i, curve in enumerate(document.curves)]
+    built = built or {}
+    scene.curves = [_curve(curve, f"curves[{i}]", built.get(i))
+                    for i, curve in enumerate(document.curves)]
     total, most = sum(len(spec.points) for spec in scene.curves), limit("scene_points")
     if total > most:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
@@ -1385,7 +1437,7 @@ def _same_length(rows: Any, where: str, dim: int) -> None:
         raise _Problem(f"{where}[{index}]", f"expected {dim} numbers, got {_show(rows[index])}")
 
 
-def _curve(curve: Any, where: str) -> CurveSpec:
+def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
     kind = curve.__struct_config__.tag
     given = _schema.given(curve)
     rows = given.pop("points")
@@ -1413,10 +1465,17 @@ def _curve(curve: Any, where: str) -> CurveSpec:
                      **{k: v for k, v in given.items() if v is not None})
     _curve_consistency(spec, given, where)
     try:
-        curve = spec.to_curve()
+        curve = spec.to_curve() if built is None else built
         _timing_consistency(spec, curve)
     except (ValueError, ArithmeticError) as error:
         raise _Problem(*_place_kind_error(where, str(error))) from None
+    if built is not None:
+        return spec
+    # NB: the curve built to validate the spec is kept for the first Document that reads
+    # the spec (viewer.document), which would otherwise build it again.
+    key = id(spec)
+    _KEPT_BUILDS[key] = (weakref.ref(spec, lambda _, key=key: _KEPT_BUILDS.pop(key, None)),
+                         dict(vars(spec)), curve)
     return spec
 
 
@@ -1510,6 +1569,45 @@ def _timing_consistency(spec: CurveSpec, curve: splines.Curve) -> None:
         if isinstance(value, np.ndarray) and value.shape != (count,):
             raise ValueError(f"{name}: expected a number or {count} numbers (one per time of "
                              f"the path: its segments + 1), got {value.size}")
+
+
+#: id(spec) -> (a weak reference to the spec, its fields when built, the curve the loader
+#: built to validate it). NB: specs are unhashable (they compare by value); an entry goes
+#: when its spec does, before the id can be another's.
+_KEPT_BUILDS: dict[int, tuple[Any, dict[str, Any], Any]] = {}
+
+
+def kept_build(spec: CurveSpec) -> Any:
+    """The curve the loader built while validating ``spec`` (given once: it is let go
+    here), or None if there is none or a field of ``spec`` was set since. Keys written in
+    place are the caller's to compare (:class:`viewer.document.Document` does, for all
+    curves at once)."""
+    kept = _KEPT_BUILDS.pop(id(spec), None)
+    if kept is None or kept[0]() is not spec:
+        return None
+    _, fields_then, curve = kept
+    now = vars(spec)
+    if fields_then.keys() != now.keys() or any(
+            value is not now[name] for name, value in fields_then.items()):
+        return None
+    return curve
+
+
+def validate_scene(scene: Scene, source: str, *, built: Mapping[int, Any] | None = None
+                   ) -> None:
+    """:meth:`Scene.validate` of ``scene`` building none of the curves in ``built`` (curve
+    index → its curve, built from the spec as it is: a curve that builds passes the kind's
+    own checks, and the others are made with it).
+
+    Raises
+    ------
+    SceneError
+        As :meth:`Scene.validate` raises it.
+    """
+    try:
+        _build(_schema.convert(scene._file_dict(arrays=True), limit("points")), built)
+    except _Problem as problem:
+        raise _scene_error(source, problem) from None
 
 
 def _unicode(value: str, where: str) -> None:
