@@ -17,8 +17,6 @@ from .basis import (
     BSPLINE,
     HERMITE,
     POWER_TO_BEZIER,
-    basis_for_kind,
-    blending_functions,
     cardinal_matrix,
     kochanek_bartels_matrix,
     monomial,
@@ -28,7 +26,6 @@ from .construct import circle, extrude, loft, revolve, sweep
 from .curve import Curve
 from .fitting import FIT_KINDS, fit, simplify
 from .kinds import (
-    KINDS,
     BezierSpline,
     BSpline,
     CardinalSpline,
@@ -37,7 +34,7 @@ from .kinds import (
     KochanekBartelsSpline,
     NaturalCubicSpline,
 )
-from .registry import REGISTRY, KindInfo, kind_info
+from .registry import KINDS, REGISTRY, KindInfo, basis_for_kind, blending_functions, kind_info
 from .surface import (
     RationalBezierCurve,
     Seam,

@@ -22,7 +22,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _validate
+from . import _validate, analysis
 from .basis import POWER_TO_BEZIER, monomial
 from .solvers import rows_per_product, scratch, small_products
 
@@ -268,6 +268,9 @@ class Curve:
     kind: str = ""
     #: True for kinds whose curve passes through every one of ``points``.
     interpolating: bool = True
+    #: Which key of a segment's window sits at the segment's start (the joint a
+    #: continuity report names): the second for sliding windows, the first for Bezier.
+    _joint_column: int = 1
 
     def __init__(self, points: np.ndarray, closed: bool) -> None:
         self._points = points
@@ -653,14 +656,12 @@ class Curve:
         >>> [str(j) for j in sp.NaturalCubicSpline([[0, 0], [1, 1], [2, 0]]).continuity()]
         ['C2/G2']
         """
-        from . import analysis
-
         joints = analysis.continuity(self._coefficients, self._closed, rtol=rtol)
         # analysis numbers a joint by the segment starting there; report the user's key
         # instead: the second key of that segment's window (for Bezier the shared control
         # point 3j, for B-splines the point whose weight peaks at the joint).
         patches = self._patches
-        column = 0 if self.kind == "bezier" else 1
+        column = self._joint_column
         n = len(self._points)
         return [
             replace(j, index=int((patches[j.index, column] - self.key_offset) % n)) for j in joints
@@ -668,20 +669,14 @@ class Curve:
 
     def segment_lengths(self) -> np.ndarray:
         """Arc length of each segment, ``(segments,)``."""
-        from . import analysis
-
         return analysis.segment_lengths(self._coefficients)
 
     def arc_length(self) -> float:
         """Total arc length, accurate to 1e-6 of itself."""
-        from . import analysis
-
         return analysis.arc_length(self._coefficients)
 
     def arc_length_parameters(self, count: int) -> np.ndarray:
         """``count`` parameters equally spaced along the curve by arc length, ends included."""
-        from . import analysis
-
         return analysis.arc_length_parameters(self._coefficients, count)
 
     def sample_by_arc_length(self, count: int) -> np.ndarray:
@@ -697,15 +692,11 @@ class Curve:
 
     def closest_point(self, q: ArrayLike) -> tuple[float, np.ndarray]:
         """``(t, point)`` of the curve nearest to ``q`` (a ``(dim,)`` point)."""
-        from . import analysis
-
         q = _validate.vector(q, self.dim, "q")
         return analysis.closest_parameter(self._coefficients, q)
 
     def frames(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Rotation-minimizing frames ``(tangent, normal, binormal)``, each ``(len(t), 3)``."""
-        from . import analysis
-
         params = _validate.parameters(t, self.segments)
         return analysis.frames(self._coefficients, params)
 

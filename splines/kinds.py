@@ -862,6 +862,7 @@ class BezierSpline(Curve):
 
     kind = "bezier"
     interpolating = False
+    _joint_column = 0
 
     def __init__(self, points: ArrayLike, closed: bool = False, ends: str = "natural") -> None:
         points = _validate.points(points, minimum=3 if closed else 4)
@@ -963,15 +964,3 @@ class BSpline(Curve):
 
     def _key_window_layout(self) -> tuple[int, int]:
         return (-1 if self._closed else 0), 1
-
-
-#: Kind names (as in scene files and on the command line) → classes.
-KINDS: dict[str, type[Curve]] = {
-    "natural": NaturalCubicSpline,
-    "hermite": HermiteSpline,
-    "cardinal": CardinalSpline,
-    "catmull-rom": CatmullRomSpline,
-    "kochanek-bartels": KochanekBartelsSpline,
-    "bezier": BezierSpline,
-    "b-spline": BSpline,
-}

@@ -17,9 +17,14 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .basis import BEZIER, BSPLINE, HERMITE, cardinal_matrix, kochanek_bartels_matrix, monomial
 from .curve import Curve
 from .kinds import (
     BezierSpline,
@@ -31,7 +36,17 @@ from .kinds import (
     NaturalCubicSpline,
 )
 
-__all__ = ["KindInfo", "REGISTRY", "GPU_PATHS", "KIND_NAMES", "kind_info", "gpu_path"]
+__all__ = [
+    "GPU_PATHS",
+    "KINDS",
+    "KIND_NAMES",
+    "REGISTRY",
+    "KindInfo",
+    "basis_for_kind",
+    "blending_functions",
+    "gpu_path",
+    "kind_info",
+]
 
 #: The evaluation paths of the tessellation stages (``KIND_<name>`` defines in GLSL):
 #: which basis matrix and which geometry the control stage assembles.
@@ -79,9 +94,17 @@ class KindInfo:
         The curve passes through its keys.
     ghost_handles : bool
         The editor shows tangent handles for it that convert it to Hermite when dragged.
+    basis : callable
+        ``basis(tension, bias, continuity)`` → the kind's 4×4 matrix ``M`` (the parameters
+        a kind does not have are ignored).
     surface : bool
         It can be a direction of a tensor-product :class:`splines.Surface`: its geometry
         comes from its keys alone (linearly), so it applies to every row of a net.
+    hermite_form : bool
+        Its geometry is two keys and their tangents (``tangents_in``/``tangents_out``), so
+        the keys and tangents are the whole curve (``to_hermite`` is the identity).
+    keys_per_segment : int
+        Keys a segment adds: 3 for Bezier (``3k + 1`` points), 1 for the others.
     """
 
     name: str
@@ -92,7 +115,10 @@ class KindInfo:
     tangents: str
     interpolating: bool
     ghost_handles: bool
+    basis: Callable[[float, float, float], np.ndarray]
     surface: bool = True
+    hermite_form: bool = False
+    keys_per_segment: int = 1
 
     @property
     def gpu_id(self) -> int:
@@ -100,26 +126,43 @@ class KindInfo:
         return GPU_PATHS[self.gpu_path]
 
 
+def _constant(matrix: np.ndarray) -> Callable[[float, float, float], np.ndarray]:
+    return lambda tension, bias, continuity: matrix.copy()
+
+
+def _cardinal(tension: float, bias: float, continuity: float) -> np.ndarray:
+    return cardinal_matrix((1.0 - tension) / 2.0)
+
+
+def _catmull_rom(tension: float, bias: float, continuity: float) -> np.ndarray:
+    return cardinal_matrix(0.5)
+
+
 #: Kind name → :class:`KindInfo`, in the order the program lists kinds.
 REGISTRY: dict[str, KindInfo] = {
     info.name: info
     for info in (
         KindInfo("natural", NaturalCubicSpline, ("closed", *_END_FIELDS), _HERMITE_ENDS,
-                 "HERMITE", "cpu", True, True),
+                 "HERMITE", "cpu", True, True, _constant(HERMITE), hermite_form=True),
         KindInfo("hermite", HermiteSpline, ("closed", "tangents", "tangents_in", "tangents_out"),
-                 _HERMITE_ENDS, "HERMITE", "cpu", True, False, surface=False),
+                 _HERMITE_ENDS, "HERMITE", "cpu", True, False, _constant(HERMITE),
+                 surface=False, hermite_form=True),
         KindInfo("cardinal", CardinalSpline, ("closed", *_END_FIELDS, "tension"), _HERMITE_ENDS,
-                 "CARDINAL", "keys", True, True),
+                 "CARDINAL", "keys", True, True, _cardinal),
         KindInfo("catmull-rom", CatmullRomSpline, ("closed", *_END_FIELDS, "alpha"),
-                 _HERMITE_ENDS, "CATMULL_ROM", "gpu", True, True),
+                 _HERMITE_ENDS, "CATMULL_ROM", "gpu", True, True, _catmull_rom),
         KindInfo("kochanek-bartels", KochanekBartelsSpline,
                  ("closed", *_END_FIELDS, "tension", "bias", "continuity"), _HERMITE_ENDS,
-                 "KOCHANEK_BARTELS", "gpu", True, True),
-        KindInfo("bezier", BezierSpline, ("closed",), (), "BEZIER", "keys", False, False),
+                 "KOCHANEK_BARTELS", "gpu", True, True, kochanek_bartels_matrix),
+        KindInfo("bezier", BezierSpline, ("closed",), (), "BEZIER", "keys", False, False,
+                 _constant(BEZIER), keys_per_segment=3),
         KindInfo("b-spline", BSpline, ("closed", "ends"), ("natural", "open"), "BSPLINE",
-                 "keys", False, False),
+                 "keys", False, False, _constant(BSPLINE)),
     )
 }  # fmt: skip
+
+#: Kind names (as in scene files and on the command line) → classes.
+KINDS: dict[str, type[Curve]] = {name: info.cls for name, info in REGISTRY.items()}
 
 #: Kind names in registry order.
 KIND_NAMES: tuple[str, ...] = tuple(REGISTRY)
@@ -137,6 +180,44 @@ def kind_info(name: str) -> KindInfo:
     if info is None:
         raise ValueError(f"kind: unknown kind {name!r}, expected one of {', '.join(KIND_NAMES)}")
     return info
+
+
+def basis_for_kind(
+    kind: str, *, tension: float = 0.0, bias: float = 0.0, continuity: float = 0.0
+) -> np.ndarray:
+    """The 4×4 basis matrix of a kind named as in scene files.
+
+    For the Hermite-form kinds (``hermite``, ``natural``) the geometry is two points and
+    two tangents; ``kochanek-bartels`` is given in its four-point form
+    (:func:`splines.basis.kochanek_bartels_matrix`), ``catmull-rom`` as ``M_C(1/2)``.
+
+    Examples
+    --------
+    >>> basis_for_kind("cardinal", tension=0.0)[0]   # M_C(1/2): Catmull-Rom
+    array([-0.5,  1.5, -1.5,  0.5])
+    """
+    return kind_info(kind).basis(tension, bias, continuity)
+
+
+def blending_functions(kind_or_curve: str | Curve, u: ArrayLike, **parameters: float) -> np.ndarray:
+    """The blending functions, the columns of ``U · M``, at parameters ``u``: ``(len(u), 4)``.
+
+    ``kind_or_curve`` is a kind name (with ``tension=``, ``bias=``, ``continuity=`` where the
+    kind has them) or a curve, whose own ``basis`` is used.
+
+    Examples
+    --------
+    >>> blending_functions("hermite", [0.0, 1.0])   # H0..H3 at the ends
+    array([[1., 0., 0., 0.],
+           [0., 1., 0., 0.]])
+    """
+    if isinstance(kind_or_curve, str):
+        matrix = basis_for_kind(kind_or_curve, **parameters)
+    else:
+        if parameters:
+            raise ValueError("blending_functions: parameters are taken from the curve itself")
+        matrix = kind_or_curve.basis
+    return monomial(u) @ matrix
 
 
 def gpu_path(curve: Any) -> str:
