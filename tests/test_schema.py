@@ -1,6 +1,6 @@
 """docs/scene.schema.json: generated from viewer/scene/schema.py, and true to the loader.
 
-The committed file must equal :func:`viewer.scene.schema.schema_text` (regenerate with the
+The committed file must equal :func:`viewer.scene.schema_file.schema_text` (regenerate with the
 command in the failure message); every scene file in the repository validates against it
 (with the ``jsonschema`` package, an implementation independent of msgspec); and the
 malformed catalogue is refused by it except where only the checks across fields or the
@@ -17,12 +17,12 @@ import pytest
 
 from splines.registry import REGISTRY
 from viewer.scene import Scene
-from viewer.scene.schema import json_schema, schema_text
+from viewer.scene.schema_file import json_schema, schema_text
 
 ROOT = Path(__file__).resolve().parent.parent
 SCHEMA_FILE = ROOT / "docs" / "scene.schema.json"
 REGENERATE = (
-    ".venv/bin/python -c 'from viewer.scene.schema import schema_text; "
+    ".venv/bin/python -c 'from viewer.scene.schema_file import schema_text; "
     "print(schema_text(), end=\"\")' > docs/scene.schema.json"
 )
 

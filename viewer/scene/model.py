@@ -62,9 +62,9 @@ from .schema import (  # the file format's names, part of the model's API too
     SURFACE_KINDS,
     SURFACE_OPS,
     SceneError,
-    _is_number,
-    _Problem,
-    _show,
+    is_number,
+    Problem,
+    show,
     parse_color,
 )
 
@@ -128,7 +128,7 @@ END_CONDITIONS: dict[str, tuple[str, ...]] = {
     name: info.ends for name, info in REGISTRY.items() if info.ends
 }
 
-def _scene_error(source: str, problem: _Problem) -> SceneError:
+def _scene_error(source: str, problem: Problem) -> SceneError:
     error = SceneError(source, problem.place, problem.problem)
     error.hint = problem.hint or (LIMITS[problem.limit].hint if problem.limit else None)
     return error
@@ -247,9 +247,9 @@ def check_limit(name: str, amount: int, what: str, default: int | None = None) -
         )
 
 
-def _limit_problem(place: str, problem: str, name: str) -> _Problem:
+def _limit_problem(place: str, problem: str, name: str) -> Problem:
     """A scene problem that is a limit: it carries the limit's hint."""
-    found = _Problem(place, problem)
+    found = Problem(place, problem)
     found.hint = LIMITS[name].hint
     return found
 
@@ -841,7 +841,7 @@ class Scene:
             return cls._loads_carefully(data, source)
         try:
             return _build(document)
-        except _Problem as problem:
+        except Problem as problem:
             raise _scene_error(source, problem) from None
 
     @classmethod
@@ -904,18 +904,18 @@ class Scene:
         """
         try:
             if not isinstance(data, dict):
-                raise _Problem("", f"expected a JSON object at the top level, got {_show(data)}")
+                raise Problem("", f"expected a JSON object at the top level, got {show(data)}")
             version = _version(data)
             migrated = version < CURRENT_VERSION
             while version < CURRENT_VERSION:
                 data, version = MIGRATIONS[version](data), version + 1
             try:
                 return _build(_schema.convert(data, limit("points")))
-            except _Problem as problem:
+            except Problem as problem:
                 if migrated:
                     problem.problem += f" (in the file upgraded to version {CURRENT_VERSION})"
                 raise
-        except _Problem as problem:
+        except Problem as problem:
             raise _scene_error(source, problem) from None
 
     # ------------------------------------------------------------------ writing
@@ -1175,18 +1175,18 @@ def _line_column(data: bytes, offset: int) -> tuple[int, int]:
 
 def _version(data: dict[str, Any]) -> int:
     if "version" not in data:
-        raise _Problem("version", f'missing; a scene file starts with "version": {CURRENT_VERSION}')
+        raise Problem("version", f'missing; a scene file starts with "version": {CURRENT_VERSION}')
     version = data["version"]
     if not isinstance(version, int) or isinstance(version, bool):
-        raise _Problem("version", f"expected an integer, got {_show(version)}")
+        raise Problem("version", f"expected an integer, got {show(version)}")
     if version > CURRENT_VERSION:
-        raise _Problem(
+        raise Problem(
             "version",
             f"version {version} is newer than this splineview reads (0 to {CURRENT_VERSION});"
             " upgrade splineview",
         )
     if version < 0:
-        raise _Problem("version", f"expected 0 to {CURRENT_VERSION}, got {version}")
+        raise Problem("version", f"expected 0 to {CURRENT_VERSION}, got {version}")
     return version
 
 
@@ -1324,7 +1324,7 @@ def _build(document: Any, built: Mapping[int, Any] | None = None) -> Scene:
 
     Raises
     ------
-    _Problem
+    Problem
     """
     scene = Scene()
     given = _schema.given(document)
@@ -1353,7 +1353,7 @@ def _build(document: Any, built: Mapping[int, Any] | None = None) -> Scene:
         # (and its surfaces' control points).
         scene.camera = _framing_camera(_keys_of(scene), scene.size)
     if scene.curves and scene.animation.curve >= len(scene.curves):
-        raise _Problem(
+        raise Problem(
             "animation.curve",
             f"curve {scene.animation.curve} does not exist (the scene has {len(scene.curves)})",
         )
@@ -1365,7 +1365,7 @@ def _animation(given: dict[str, Any]) -> Animation:
     if given.get("object") is not None:
         chosen = _schema.given(given["object"])
         if len(chosen) != 1:
-            raise _Problem("animation.object",
+            raise Problem("animation.object",
                            'expected {"curve": index} or {"surface": index}, one of them')
         given["object"] = chosen
     for key in ("origin",):
@@ -1380,18 +1380,18 @@ def _animation_consistency(scene: Scene) -> None:
     moving = animation.object or {}
     for kind, items in (("curve", scene.curves), ("surface", getattr(scene, "surfaces", []))):
         if kind in moving and moving[kind] >= len(items):
-            raise _Problem(f"animation.object.{kind}",
+            raise Problem(f"animation.object.{kind}",
                            f"{kind} {moving[kind]} does not exist (the scene has "
                            f"{len(items)} {kind}{'s' * (len(items) != 1)})")
     if animation.orientation == "up" and not any(animation.up):
-        raise _Problem("animation.up", "expected a direction, got [0, 0, 0]")
+        raise Problem("animation.up", "expected a direction, got [0, 0, 0]")
     if animation.camera_path is not None and animation.camera_path >= len(scene.curves):
-        raise _Problem("animation.camera_path",
+        raise Problem("animation.camera_path",
                        f"curve {animation.camera_path} does not exist (the scene has "
                        f"{len(scene.curves)})")
     if (scene.curves and animation.speed == "constant"
             and scene.curves[animation.curve].times is not None):
-        raise _Problem("animation.speed",
+        raise Problem("animation.speed",
                        f'"constant" is for a path without times, and curves[{animation.curve}] '
                        "has times (they say how fast it goes)")
 
@@ -1399,15 +1399,15 @@ def _animation_consistency(scene: Scene) -> None:
 def _camera(camera: Camera) -> Camera:
     x0, y0, x1, y1 = camera.bounds
     if not (x0 < x1 and y0 < y1):
-        raise _Problem("camera.bounds", f"expected x0 < x1 and y0 < y1, got {list(camera.bounds)}")
+        raise Problem("camera.bounds", f"expected x0 < x1 and y0 < y1, got {list(camera.bounds)}")
     if camera.mode == "3d":
         view = np.subtract(camera.target, camera.eye)
         if not np.any(view):
-            raise _Problem("camera.target", "coincides with camera.eye")
+            raise Problem("camera.target", "coincides with camera.eye")
         if not np.any(camera.up) or np.linalg.norm(np.cross(view, camera.up)) <= 1e-12 * (
             np.linalg.norm(view) * np.linalg.norm(camera.up)
         ):
-            raise _Problem("camera.up", f"parallel to the view direction, got {list(camera.up)}")
+            raise Problem("camera.up", f"parallel to the view direction, got {list(camera.up)}")
     return camera
 
 
@@ -1415,7 +1415,7 @@ def _color(value: str, where: str) -> str:
     try:
         parse_color(value)
     except ValueError as error:
-        raise _Problem(where, str(error)) from None
+        raise Problem(where, str(error)) from None
     return value
 
 
@@ -1423,18 +1423,18 @@ def _finite(array: np.ndarray, where: str) -> None:
     finite = np.isfinite(array)
     if not finite.all():
         index = np.argwhere(~finite)[0]
-        raise _Problem(where + "".join(f"[{i}]" for i in index),
-                       f"expected a finite number, got {_show(float(array[tuple(index)]))}")
+        raise Problem(where + "".join(f"[{i}]" for i in index),
+                       f"expected a finite number, got {show(float(array[tuple(index)]))}")
 
 
 def _same_length(rows: Any, where: str, dim: int) -> None:
     if isinstance(rows, np.ndarray):  # a bulk array: one shape, values checked here
         if rows.shape[1:] != (dim,):
-            raise _Problem(f"{where}[0]", f"expected {dim} numbers, got {_show(rows[0].tolist())}")
+            raise Problem(f"{where}[0]", f"expected {dim} numbers, got {show(rows[0].tolist())}")
         _finite(rows, where)
     elif set(map(len, rows)) != {dim}:
         index = next(i for i, row in enumerate(rows) if len(row) != dim)
-        raise _Problem(f"{where}[{index}]", f"expected {dim} numbers, got {_show(rows[index])}")
+        raise Problem(f"{where}[{index}]", f"expected {dim} numbers, got {show(rows[index])}")
 
 
 def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
@@ -1452,8 +1452,8 @@ def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
                                    f"{len(rows)} points is more than the limit of {most}", "points")
     for key in ("start_tangent", "end_tangent"):
         if given.get(key) is not None and len(given[key]) != dim:
-            raise _Problem(f"{where}.{key}",
-                           f"expected {dim} numbers, got {_show(given[key])}")
+            raise Problem(f"{where}.{key}",
+                           f"expected {dim} numbers, got {show(given[key])}")
     for key in ("tangents", "tangents_in", "tangents_out"):
         if given.get(key) is not None:
             _same_length(given[key], f"{where}.{key}", dim)
@@ -1468,7 +1468,7 @@ def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
         curve = spec.to_curve() if built is None else built
         _timing_consistency(spec, curve)
     except (ValueError, ArithmeticError) as error:
-        raise _Problem(*_place_kind_error(where, str(error))) from None
+        raise Problem(*_place_kind_error(where, str(error))) from None
     if built is not None:
         return spec
     # NB: the curve built to validate the spec is kept for the first Document that reads
@@ -1488,18 +1488,18 @@ def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
         given = _schema.given(document)
         forms = [name for name in ("net", "patches", "source") if name in given]
         if len(forms) != 1:
-            raise _Problem(where, "give exactly one of net, patches or source, got "
+            raise Problem(where, "give exactly one of net, patches or source, got "
                            + (", ".join(forms) if forms else "none"))
         if "source" in given:
             source = {k: _plain(v) for k, v in _schema.given(given["source"]).items()}
             given["source"] = source
         if "patches" in given and given.get("kind", "bezier") != "bezier":
-            raise _Problem(f"{where}.kind", "a patch set is bicubic Bezier: kind \"bezier\"")
+            raise Problem(f"{where}.kind", "a patch set is bicubic Bezier: kind \"bezier\"")
         if "net" in given:
             columns = len(given["net"][0])
             for i, row in enumerate(given["net"]):
                 if len(row) != columns:
-                    raise _Problem(f"{where}.net[{i}]", f"expected {columns} points (as row 0 "
+                    raise Problem(f"{where}.net[{i}]", f"expected {columns} points (as row 0 "
                                    f"has), got {len(row)}")
         if "name" in given:
             _unicode(given["name"], f"{where}.name")
@@ -1512,7 +1512,7 @@ def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
         try:
             surfaces = spec.to_surfaces(scene)
         except (ValueError, ArithmeticError) as error:
-            raise _Problem(*_place_surface_error(where, str(error))) from None
+            raise Problem(*_place_surface_error(where, str(error))) from None
         count = sum(s.patches[0] * s.patches[1] for s in surfaces)
         if count > most:
             raise _limit_problem(where, f"{count} patches is more than the limit of {most}",
@@ -1531,21 +1531,21 @@ def _weight_shape(given: dict[str, Any], where: str) -> None:
     if "net" in given:
         net = given["net"]
         if len(weights) != len(net):
-            raise _Problem(f"{where}.weights", f"expected {len(net)} rows (one per net row), "
+            raise Problem(f"{where}.weights", f"expected {len(net)} rows (one per net row), "
                            f"got {len(weights)}")
         for i, (row, net_row) in enumerate(zip(weights, net, strict=True)):
-            if len(row) != len(net_row) or not all(_is_number(w) for w in row):
-                raise _Problem(f"{where}.weights[{i}]",
-                               f"expected {len(net_row)} numbers, got {_show(row)}")
+            if len(row) != len(net_row) or not all(is_number(w) for w in row):
+                raise Problem(f"{where}.weights[{i}]",
+                               f"expected {len(net_row)} numbers, got {show(row)}")
     elif "patches" in given:
         if len(weights) != len(given["patches"]):
-            raise _Problem(f"{where}.weights", f"expected {len(given['patches'])} 4 x 4 lists "
+            raise Problem(f"{where}.weights", f"expected {len(given['patches'])} 4 x 4 lists "
                            f"(one per patch), got {len(weights)}")
         for n, patch in enumerate(weights):
-            if len(patch) != 4 or any(_is_number(row) for row in patch):
-                raise _Problem(f"{where}.weights[{n}]", "expected 4 rows of 4 numbers")
+            if len(patch) != 4 or any(is_number(row) for row in patch):
+                raise Problem(f"{where}.weights[{n}]", "expected 4 rows of 4 numbers")
     else:
-        raise _Problem(f"{where}.weights", "a surface built from curves takes their weights")
+        raise Problem(f"{where}.weights", "a surface built from curves takes their weights")
 
 
 def _place_surface_error(where: str, message: str) -> tuple[str, str]:
@@ -1606,7 +1606,7 @@ def validate_scene(scene: Scene, source: str, *, built: Mapping[int, Any] | None
     """
     try:
         _build(_schema.convert(scene._file_dict(arrays=True), limit("points")), built)
-    except _Problem as problem:
+    except Problem as problem:
         raise _scene_error(source, problem) from None
 
 
@@ -1614,7 +1614,7 @@ def _unicode(value: str, where: str) -> None:
     try:
         value.encode("utf-8")
     except UnicodeEncodeError:  # "\ud800" is valid JSON but no Unicode text
-        raise _Problem(where, f"not valid Unicode (a lone surrogate), got {_show(value)}") from None
+        raise Problem(where, f"not valid Unicode (a lone surrogate), got {show(value)}") from None
 
 
 _END_FIELDS = ("ends", "start_tangent", "end_tangent")
@@ -1633,30 +1633,30 @@ def _curve_consistency(spec: CurveSpec, given: dict[str, Any], where: str) -> No
     if spec.closed:
         for key in _END_FIELDS:
             if given.get(key) not in (None, "natural"):
-                raise _Problem(f"{where}.{key}", "a closed curve has no ends; remove this field")
+                raise Problem(f"{where}.{key}", "a closed curve has no ends; remove this field")
     clamped = spec.ends == "clamped"
     for key in ("start_tangent", "end_tangent"):
         present = getattr(spec, key) is not None
         if present and not clamped:
-            raise _Problem(f"{where}.{key}", 'only used with "ends": "clamped"')
+            raise Problem(f"{where}.{key}", 'only used with "ends": "clamped"')
         if clamped and not present:
-            raise _Problem(f"{where}.{key}", 'missing; "ends": "clamped" needs both end tangents')
+            raise Problem(f"{where}.{key}", 'missing; "ends": "clamped" needs both end tangents')
     if spec.tangents is not None and (
         spec.tangents_in is not None or spec.tangents_out is not None
     ):
         key = "tangents_in" if spec.tangents_in is not None else "tangents_out"
-        raise _Problem(f"{where}.{key}", "give either tangents or tangents_in and tangents_out")
+        raise Problem(f"{where}.{key}", "give either tangents or tangents_in and tangents_out")
     if (
         spec.kind == "hermite"
         and spec.tangents is None
         and spec.tangents_in is None is spec.tangents_out
     ):
-        raise _Problem(
+        raise Problem(
             f"{where}.tangents", "missing; hermite needs tangents, or tangents_in and tangents_out"
         )
     if (spec.tangents_in is None) != (spec.tangents_out is None):
         missing = "tangents_in" if spec.tangents_in is None else "tangents_out"
-        raise _Problem(f"{where}.{missing}", "missing; tangents_in and tangents_out go together")
+        raise Problem(f"{where}.{missing}", "missing; tangents_in and tangents_out go together")
 
 
 # --------------------------------------------------------------------------- migrations
@@ -1691,7 +1691,7 @@ def _migrate_v0(data: dict[str, Any]) -> dict[str, Any]:
     if "width" in data or "height" in data:
         width, height = data.get("width", 800), data.get("height", 600)
         upgraded["size"] = [width, height]
-        if _is_number(width) and _is_number(height):
+        if is_number(width) and is_number(height):
             upgraded.setdefault("camera", {"mode": "2d", "bounds": [0, 0, width, height]})
     if overlays:
         upgraded["overlays"] = overlays

@@ -17,8 +17,9 @@ tagged by ``"kind"``. The same declarations serve three readers:
   problem from the declared type at that path and the value found there: ``scene.json:
   curves[2].points[7]: expected 3 numbers, got "abc"``. The words a field needs
   (``"camera mode"``, ``"pixels"``) sit in its ``Meta(extra=...)``.
-- **JSON Schema** (:func:`json_schema`, committed as ``docs/scene.schema.json``) for
-  editors: ``msgspec.json.schema`` of the same Structs, with the defaults of the dataclasses.
+- **JSON Schema** (:func:`viewer.scene.schema_file.json_schema`, committed as
+  ``docs/scene.schema.json``) for editors: ``msgspec.json.schema`` of the same Structs, with
+  the defaults of the dataclasses.
 
 Fields that a file may leave out default to ``UNSET`` here: the defaults themselves live
 once, in the dataclasses of :mod:`viewer.scene.model`.
@@ -29,8 +30,6 @@ Example
 ...                   b' "points": [[0, 0], [1, 1]]}]}', max_points=100)
 >>> type(document.curves[0]).__name__, document.curves[0].points
 ('NaturalCurve', [(0.0, 0.0), (1.0, 1.0)])
->>> sorted(json_schema()["$defs"])[:3]
-['Animation', 'BSplineCurve', 'BezierCurve']
 """
 
 from __future__ import annotations
@@ -51,8 +50,8 @@ from msgspec import UNSET, Meta, Struct, UnsetType
 
 from splines.registry import KIND_NAMES, REGISTRY, KindInfo
 
-__all__ = ["CURVE_FIELDS", "SceneError", "convert", "decode", "explain", "given", "json_schema",
-           "parse_color", "scene_type"]
+__all__ = ["CURVE_FIELDS", "Problem", "SceneError", "convert", "decode", "explain", "given",
+           "is_number", "parse_color", "scene_type", "show"]
 
 # --------------------------------------------------------------------------- shared with the model
 
@@ -116,7 +115,7 @@ class SceneError(ValueError):
         super().__init__(f"{source}: {place}: {problem}" if place else f"{source}: {problem}")
 
 
-class _Problem(Exception):
+class Problem(Exception):
     """Internal: a problem at a JSON path; :meth:`Scene.from_dict` adds the source."""
 
     hint: str | None = None
@@ -147,18 +146,18 @@ def parse_color(color: str) -> tuple[float, float, float, float]:
     (1.0, 1.0, 1.0, 1.0)
     """
     if not isinstance(color, str):
-        raise ValueError(f"expected a colour string, got {_show(color)}")
+        raise ValueError(f"expected a colour string, got {show(color)}")
     hex_color = COLOR_NAMES.get(color.lower(), color)
     if not _HEX_COLOR.match(hex_color):
         hint = _did_you_mean(color.lower(), COLOR_NAMES)
         raise ValueError(
-            f'expected "#rrggbb", "#rrggbbaa" or a colour name, got {_show(color)}{hint}'
+            f'expected "#rrggbb", "#rrggbbaa" or a colour name, got {show(color)}{hint}'
         )
     channels = [int(hex_color[i : i + 2], 16) / 255 for i in range(1, len(hex_color), 2)]
     return (channels[0], channels[1], channels[2], channels[3] if len(channels) == 4 else 1.0)
 
 
-def _show(value: Any, limit: int = 40) -> str:
+def show(value: Any, limit: int = 40) -> str:
     """A short JSON-like rendering of a value for messages."""
     if isinstance(value, dict):
         return "an object"
@@ -181,7 +180,7 @@ def _did_you_mean(word: str, candidates: Any) -> str:
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
-def _is_number(value: Any) -> bool:
+def is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
@@ -190,7 +189,9 @@ T = TypeVar("T")
 #: A field a file may leave out; the dataclass's default applies.
 Maybe = Union[T, UnsetType]  # noqa: UP007 (a subscriptable alias needs Union)
 
-_BIG = sys.float_info.max
+#: The bound that stands for "finite" in the declared ranges (left out of the JSON Schema).
+FINITE_BOUND = sys.float_info.max
+_BIG = FINITE_BOUND
 
 
 def _number(*, gt: float | None = None, ge: float | None = None, lt: float | None = None,
@@ -513,7 +514,7 @@ def convert(data: dict[str, Any], max_points: int) -> Struct:
 
     Raises
     ------
-    _Problem
+    Problem
         The first problem, at its JSON path.
     """
     _first_repeated_key(data)
@@ -578,7 +579,7 @@ def _first_repeated_key(data: dict[str, Any]) -> None:
                    if isinstance(c, dict) and isinstance(c.get("source"), dict)]
     for where, value in places:
         for key in getattr(value, "duplicates", ()):
-            raise _Problem(f"{where}.{key}" if where else key, "field given twice")
+            raise Problem(f"{where}.{key}" if where else key, "field given twice")
 
 
 # --------------------------------------------------------------------------- messages
@@ -586,7 +587,7 @@ def _first_repeated_key(data: dict[str, Any]) -> None:
 _PATH_STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 
 
-def explain(message: str, document: Any, max_points: int) -> _Problem:
+def explain(message: str, document: Any, max_points: int) -> Problem:
     """Word a msgspec validation error of ``document`` as a located problem.
 
     ``message`` is ``str(msgspec.ValidationError)``: ``"<what> - at `$.curves[0].width`"``.
@@ -610,12 +611,12 @@ def explain(message: str, document: Any, max_points: int) -> _Problem:
     walk = _walk(mi.type_info(scene_type(max_points)), document, steps)
     if what.startswith("Object missing required field `"):
         field = what.split("`")[1]
-        return _Problem(_join(place, field), "missing; " + _missing_hint(walk[-1][0], field))
+        return Problem(_join(place, field), "missing; " + _missing_hint(walk[-1][0], field))
     if what.startswith("Object contains unknown field `"):
         field = what.split("`")[1]
-        return _Problem(_join(place, field), _unknown_field(walk[-1][0], walk[-1][1], field))
+        return Problem(_join(place, field), _unknown_field(walk[-1][0], walk[-1][1], field))
     (declared, value), context = walk[-1], walk
-    found = _Problem(place, _problem(declared, value, steps, context))
+    found = Problem(place, _problem(declared, value, steps, context))
     if "is more than the limit of" in found.problem:  # a list longer than max_points
         found.limit = "points"
     return found
@@ -721,7 +722,7 @@ def _problem(declared: Any, value: Any, steps: list[str | int], walk: list[Any])
     """What is wrong with ``value`` for the ``declared`` type (a msgspec.inspect type)."""
     extra = (declared.extra or {}) if isinstance(declared, mi.Metadata) else {}
     inner = _bare(declared)
-    shown = _show(value)
+    shown = show(value)
     if isinstance(inner, mi.StructType):
         if not steps:
             return f"expected a JSON object at the top level, got {shown}"
@@ -750,15 +751,15 @@ def _problem(declared: Any, value: Any, steps: list[str | int], walk: list[Any])
 
 def _number_problem(inner: Any, extra: dict[str, Any], value: Any) -> str:
     integer = isinstance(inner, mi.IntType)
-    if not _is_number(value) or (integer and not isinstance(value, int)):
-        return f"expected {'an integer' if integer else 'a number'}, got {_show(value)}"
+    if not is_number(value) or (integer and not isinstance(value, int)):
+        return f"expected {'an integer' if integer else 'a number'}, got {show(value)}"
     if integer:
-        return f"expected an integer in [{inner.ge}, {inner.le}], got {_show(value)}"
+        return f"expected an integer in [{inner.ge}, {inner.le}], got {show(value)}"
     try:
         number = float(value)
     except OverflowError:
-        return f"number too large, got {_show(value)}"
-    shown = _show(number)
+        return f"number too large, got {show(value)}"
+    shown = show(number)
     if not math.isfinite(number):
         return f"expected a finite number, got {shown}"
     if "expected" in extra:
@@ -772,7 +773,7 @@ def _number_problem(inner: Any, extra: dict[str, Any], value: Any) -> str:
 
 def _array_problem(inner: Any, extra: dict[str, Any], value: Any, steps: list[str | int],
                    walk: list[Any]) -> str:
-    shown = _show(value)
+    shown = show(value)
     if extra.get("vector"):
         return f"expected {_dimension(steps, walk)} numbers, got {shown}"
     if "expected" in extra:
@@ -797,63 +798,3 @@ def _dimension(steps: list[str | int], walk: list[Any]) -> str:
     except (KeyError, IndexError, TypeError):
         return "2 or 3"
     return str(len(first)) if isinstance(first, list | tuple) and len(first) in (2, 3) else "2 or 3"
-
-
-# --------------------------------------------------------------------------- JSON Schema
-
-
-def json_schema() -> dict[str, Any]:
-    """The JSON Schema (2020-12) of scene files: ``docs/scene.schema.json``.
-
-    ``msgspec.json.schema`` of :func:`scene_type`, with the defaults of the dataclasses,
-    the finiteness bounds left out (JSON numbers are finite) and ``version`` pinned to the
-    current one (older files are upgraded on loading, not described).
-    """
-    # NB: imported here, not at the top: the model builds on this module, and only the
-    # documentation needs the dataclasses' defaults.
-    from . import model
-    from .model import Animation, Camera, CurveSpec, Overlays, Scene, SurfaceSpec
-
-    schema = msgspec.json.schema(scene_type(model.MAX_POINTS_PER_CURVE))
-    definitions = schema["$defs"]
-    examples = {"Camera": Camera(), "Overlays": Overlays(), "Animation": Animation(),
-                "Surface": SurfaceSpec(), "SurfaceSource": None}
-    for name, definition in definitions.items():
-        example = (examples[name] if name in examples
-                   else Scene() if name == "Scene" else CurveSpec("natural", [[0, 0]]))
-        for field, prop in definition.get("properties", {}).items():
-            _drop_finite_bounds(prop)
-            default = getattr(example, field, None)
-            if isinstance(default, bool | int | float | str | tuple):
-                prop["default"] = model._plain(default)
-    definitions["Scene"]["properties"]["version"] = {
-        "const": CURRENT_VERSION,
-        "description": f"format version; files of versions 0 to {CURRENT_VERSION} load, "
-                       "older ones are upgraded",
-    }
-    return {
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "$id": "https://splineview.invalid/scene.schema.json",
-        "title": "splineview scene file",
-        "description": "A splineview scene (docs/scene-format.md); generated from "
-                       "viewer/scene/schema.py by viewer.scene.schema.schema_text().",
-        **schema,
-    }
-
-
-def _drop_finite_bounds(node: Any) -> None:
-    if isinstance(node, dict):
-        for key in ("minimum", "maximum"):
-            if abs(node.get(key, 0)) == _BIG:
-                del node[key]
-        for child in node.values():
-            _drop_finite_bounds(child)
-    elif isinstance(node, list):
-        for child in node:
-            _drop_finite_bounds(child)
-
-
-def schema_text() -> str:
-    """:func:`json_schema` as the committed file's text."""
-    return json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
-
