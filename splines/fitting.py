@@ -63,7 +63,8 @@ from numpy.typing import ArrayLike
 
 from . import _validate
 from .curve import Curve
-from .kinds import BezierSpline, BSpline, CardinalSpline, CatmullRomSpline
+from .kinds import BezierSpline
+from .registry import kind_info
 
 #: Kinds :func:`fit` can produce.
 FIT_KINDS = ("bezier", "catmull-rom", "cardinal", "b-spline")
@@ -146,7 +147,7 @@ def fit(
         if not 0.0 < corner_angle < 180.0:
             raise ValueError(f"corner_angle: expected degrees in (0, 180), got {corner_angle}")
     tension = _validate.scalar(tension, "tension")
-    if tension != 0.0 and kind != "cardinal":
+    if tension != 0.0 and not kind_info(kind).takes("tension"):
         raise ValueError(f'tension: only used with kind="cardinal", not {kind!r}')
     given = _distinct_points(points, bool(closed))
     pts = _fill_long_edges(given, bool(closed), _LONG_EDGE[kind])
@@ -203,7 +204,7 @@ def simplify(curve: Curve, tolerance: float, *, kind: str | None = None) -> Curv
     if kind is None:
         kind = curve.kind if curve.kind in FIT_KINDS else "bezier"
     kind = _validate.choice(kind, FIT_KINDS, "kind")
-    tension = float(getattr(curve, "tension", 0.0)) if kind == "cardinal" else 0.0
+    tension = float(getattr(curve, "tension", 0.0)) if kind_info(kind).takes("tension") else 0.0
     spacing = tolerance / 10.0
     samples, joints = _dense_samples(curve, spacing)
     corners = joints[_corner_joints(curve)]
@@ -739,11 +740,9 @@ def _fit_bezier(
 
 
 def _make(kind: str, keys: np.ndarray, closed: bool, tension: float) -> Curve:
-    if kind == "catmull-rom":
-        return CatmullRomSpline(keys, closed=closed)
-    if kind == "cardinal":
-        return CardinalSpline(keys, tension=tension, closed=closed)
-    return BSpline(keys, closed=closed)
+    info = kind_info(kind)
+    extra = {"tension": tension} if info.takes("tension") else {}
+    return info.cls(keys, closed=closed, **extra)
 
 
 def _key_map(kind: str, m: int, closed: bool, tension: float) -> np.ndarray:
@@ -950,7 +949,7 @@ def _keys_at(
             after = span[index % len(span)]
         else:
             before, after = span[index - 1], span[index]
-        if kind == "b-spline":
+        if not kind_info(kind).interpolating:
             before, after = before / 6.0, after / 6.0
         else:
             near = np.asarray(reach)[np.searchsorted(corner_s, breaks[index])]
@@ -960,7 +959,8 @@ def _keys_at(
         extra = np.concatenate([breaks[index] - before, breaks[index] + after])
         if closed:
             extra = np.where(extra < 0.0, extra + total, extra)
-        home = np.concatenate([breaks[index], breaks[index]]) if kind == "b-spline" else extra
+        home = (np.concatenate([breaks[index], breaks[index]])
+                if not kind_info(kind).interpolating else extra)
         order = np.argsort(np.concatenate([breaks, extra]), kind="stable")
         breaks = np.concatenate([breaks, extra])[order]
         anchors = np.concatenate([anchors, home])[order]
@@ -1066,7 +1066,7 @@ def _fit_linear(
         passing_at = np.where(ok & ((passing_at < 0) | (counts < passing_at)), counts, passing_at)
         at_corner = _worst_next_to_corner(s, errors, mandatory, ok, corners, corner_reach)
         at_corner &= corner_reach > tolerance / 8.0
-        if kind != "b-spline" and at_corner.any():
+        if kind_info(kind).interpolating and at_corner.any():
             # Overshoot beside a corner: the keys flanking that corner move closer.
             which = np.flatnonzero(at_corner)
             corner_reach[which] /= 2.0
@@ -1124,7 +1124,7 @@ def _fit(
     # NB: tiny products (a Bernstein weight near an end, a vanishing handle) may
     # underflow to zero, which is harmless; overflow and invalid values still raise.
     with np.errstate(under="ignore"):
-        if kind == "bezier":
+        if kind_info(kind).handles:
             return _fit_bezier(pts, tolerance, closed, corners, iterations)
         return _fit_linear(pts, kind, tolerance, closed, corners, iterations, tension)
 

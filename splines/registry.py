@@ -100,11 +100,12 @@ class KindInfo:
     surface : bool
         It can be a direction of a tensor-product :class:`splines.Surface`: its geometry
         comes from its keys alone (linearly), so it applies to every row of a net.
-    hermite_form : bool
-        Its geometry is two keys and their tangents (``tangents_in``/``tangents_out``), so
-        the keys and tangents are the whole curve (``to_hermite`` is the identity).
-    keys_per_segment : int
-        Keys a segment adds: 3 for Bezier (``3k + 1`` points), 1 for the others.
+    joint_stride : int
+        Keys from one joint to the next: 3 for Bezier (joint, handle, handle; ``3k + 1``
+        points), 1 for kinds whose every key is a joint.
+    per_key : tuple of str
+        Fields that may hold one value per key (Kochanek-Bartels' ``tension``, ``bias``,
+        ``continuity``).
     """
 
     name: str
@@ -117,8 +118,24 @@ class KindInfo:
     ghost_handles: bool
     basis: Callable[[float, float, float], np.ndarray]
     surface: bool = True
-    hermite_form: bool = False
-    keys_per_segment: int = 1
+    joint_stride: int = 1
+    per_key: tuple[str, ...] = ()
+
+    def takes(self, field: str) -> bool:
+        """Whether a curve of this kind may carry scene field ``field``.
+
+        Examples
+        --------
+        >>> kind_info("hermite").takes("tangents"), kind_info("natural").takes("tangents")
+        (True, False)
+        """
+        return field in self.fields
+
+    @property
+    def handles(self) -> bool:
+        """Keys between joints are handles (Bezier): a joint moves, splits and goes with
+        its two handles."""
+        return self.joint_stride > 1
 
     @property
     def gpu_id(self) -> int:
@@ -143,19 +160,20 @@ REGISTRY: dict[str, KindInfo] = {
     info.name: info
     for info in (
         KindInfo("natural", NaturalCubicSpline, ("closed", *_END_FIELDS), _HERMITE_ENDS,
-                 "HERMITE", "cpu", True, True, _constant(HERMITE), hermite_form=True),
+                 "HERMITE", "cpu", True, True, _constant(HERMITE)),
         KindInfo("hermite", HermiteSpline, ("closed", "tangents", "tangents_in", "tangents_out"),
                  _HERMITE_ENDS, "HERMITE", "cpu", True, False, _constant(HERMITE),
-                 surface=False, hermite_form=True),
+                 surface=False),
         KindInfo("cardinal", CardinalSpline, ("closed", *_END_FIELDS, "tension"), _HERMITE_ENDS,
                  "CARDINAL", "keys", True, True, _cardinal),
         KindInfo("catmull-rom", CatmullRomSpline, ("closed", *_END_FIELDS, "alpha"),
                  _HERMITE_ENDS, "CATMULL_ROM", "gpu", True, True, _catmull_rom),
         KindInfo("kochanek-bartels", KochanekBartelsSpline,
                  ("closed", *_END_FIELDS, "tension", "bias", "continuity"), _HERMITE_ENDS,
-                 "KOCHANEK_BARTELS", "gpu", True, True, kochanek_bartels_matrix),
+                 "KOCHANEK_BARTELS", "gpu", True, True, kochanek_bartels_matrix,
+                 per_key=("tension", "bias", "continuity")),
         KindInfo("bezier", BezierSpline, ("closed",), (), "BEZIER", "keys", False, False,
-                 _constant(BEZIER), keys_per_segment=3),
+                 _constant(BEZIER), joint_stride=3),
         KindInfo("b-spline", BSpline, ("closed", "ends"), ("natural", "open"), "BSPLINE",
                  "keys", False, False, _constant(BSPLINE)),
     )

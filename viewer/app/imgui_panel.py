@@ -28,6 +28,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from splines.registry import kind_info
 from viewer.app.editor import CONTINUITY_COLORS, Editor, keymap
 from viewer.app.editor.files import scene_files
 from viewer.app.editor.operations import PARAMETER_RANGES, kind_parameters, parameter_value
@@ -280,7 +281,7 @@ class Panel:
             spec = editor.scene.curves[index]
         selection = editor.selection
         key = selection.key if selection is not None and selection.curve == index else None
-        if spec.kind == "kochanek-bartels":
+        if kind_info(spec.kind).per_key:
             imgui.text_colored(_DIM, f"t, b, c of key {key}" if key is not None
                                else "t, b, c of every key (select one for its own)")
         for name in (*kind_parameters(spec.kind), "width"):

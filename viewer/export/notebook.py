@@ -56,7 +56,7 @@ def spec_of_curve(curve: Any) -> Any:
                 fields[name] = getattr(curve, name)
         if "continuity" in KIND_FIELDS[kind] and hasattr(curve, "continuity_parameter"):
             fields["continuity"] = curve.continuity_parameter
-        if kind == "hermite":
+        if "tangents_in" in KIND_FIELDS[kind]:
             fields["tangents_in"], fields["tangents_out"] = curve.tangents_in, curve.tangents_out
         fields = {name: value for name, value in fields.items() if name in KIND_FIELDS[kind]}
         try:

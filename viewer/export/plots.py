@@ -49,13 +49,14 @@ def geometry_labels(kind: str) -> tuple[str, str, str, str]:
     >>> geometry_labels("hermite")
     ('p_k', 'p_k+1', "p'_k", "p'_k+1")
     """
-    if kind in ("hermite", "natural"):
+    if kind not in KINDS:
+        raise ValueError(f"kind: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+    info = splines.kind_info(kind)
+    if info.tangents == "cpu":  # M_H: two keys and their tangents
         return ("p_k", "p_k+1", "p'_k", "p'_k+1")
-    if kind == "bezier":
+    if info.handles:
         return ("b_0", "b_1", "b_2", "b_3")
-    if kind in KINDS:
-        return ("p_k-1", "p_k", "p_k+1", "p_k+2")
-    raise ValueError(f"kind: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+    return ("p_k-1", "p_k", "p_k+1", "p_k+2")
 
 
 def nice_ticks(low: float, high: float, count: int = 6) -> np.ndarray:
@@ -288,8 +289,9 @@ def compare_variants(
     looks = {"width": base.width if base else 3.0, "closed": bool(base and base.closed)}
     panels: list[tuple[str, CurveSpec | None, str]] = []
     if tensions is not None:
-        kind = "kochanek-bartels" if base is not None and base.kind == "kochanek-bartels" \
-            else "cardinal"
+        # NB: the base's own kind where it has a tension (Kochanek-Bartels), else cardinal.
+        kind = base.kind if base is not None and splines.kind_info(base.kind).takes(
+            "tension") else "cardinal"
         for index, tension in enumerate(tensions):
             color = FUNCTION_COLORS[index % len(FUNCTION_COLORS)]
             spec = CurveSpec(kind, points, tension=float(tension), color=color, **looks)
@@ -304,21 +306,22 @@ def compare_variants(
                  "#e377c2")[index % 7]
         extra: dict[str, Any] = {}
         note = ""
-        if kind == "bezier" and (len(points) - 1) % 3:
+        info = splines.kind_info(kind)
+        if info.handles and (len(points) - 1) % info.joint_stride:
             panels.append((kind, None, f"needs 3k+1 keys, got {len(points)}"))
             continue
-        if kind == "bezier" and looks["closed"]:
+        if info.handles and looks["closed"]:
             panels.append((kind, None, "no closed form"))
             continue
-        if kind == "hermite":
-            if base is not None and base.kind == "hermite":
+        if info.takes("tangents"):
+            if base is not None and base.kind == kind:
                 extra = {"tangents": base.tangents, "tangents_in": base.tangents_in,
                          "tangents_out": base.tangents_out}
             else:
                 extra = {"tangents": np.gradient(points, axis=0)}
                 note = "finite-difference tangents"
         spec_looks = dict(looks)
-        if kind == "bezier":
+        if info.handles:
             spec_looks.pop("closed")
         panels.append((kind, CurveSpec(kind, points, color=color, **spec_looks, **extra), note))
     return panels

@@ -93,7 +93,7 @@ def kind_uniforms(curve: Any) -> tuple[int, float, float]:
     path = gpu_path(curve)
     s = 0.0
     if path == "CARDINAL":
-        s = float(curve.s) if curve.kind == "cardinal" else 0.5
+        s = float(curve.s) if REGISTRY[curve.kind].takes("tension") else 0.5  # else α = 0
     alpha = float(curve.alpha) if path == "CATMULL_ROM" else 0.0
     return GPU_PATHS[path], s, alpha
 
@@ -181,7 +181,7 @@ def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None
         keys["tangent_in"][mine, :dim] = np.asarray(curve.tangents_in)[picked][mine]
         keys["tangent_out"][mine, :dim] = np.asarray(curve.tangents_out)[picked][mine]
         flags += mine
-        if curve.kind == "kochanek-bartels":
+        if REGISTRY[curve.kind].per_key:
             keys["params"][:, 0] = np.broadcast_to(curve.tension, (m,))[picked]
             keys["params"][:, 1] = np.broadcast_to(curve.bias, (m,))[picked]
             keys["params"][:, 2] = np.broadcast_to(curve.continuity_parameter, (m,))[picked]

@@ -100,16 +100,19 @@ def insert_key(spec: CurveSpec, curve: Any, t: float) -> tuple[CurveSpec, int]:
     if not _INSERT_MARGIN < u < 1 - _INSERT_MARGIN:
         raise Refused("double-click between keys to insert")
     new = copy.deepcopy(spec)
-    if spec.kind in ("bezier", "hermite"):
+    info = kind_info(spec.kind)
+    # NB: kinds whose keys hold each segment's whole geometry (Bezier handles, Hermite
+    # tangents) split exactly; the others take a key on the curve and re-fit around it.
+    if info.handles or info.takes("tangents"):
         cut, position = surgery.insert_key(curve, t)
         new.points = cut.points.copy()
-        if spec.kind == "hermite":
+        if info.takes("tangents"):
             new.tangents = None
             new.tangents_in, new.tangents_out = cut.tangents_in.copy(), cut.tangents_out.copy()
     else:
         position = surgery.insertion_index(curve, t)
         new.points = np.insert(spec.points, position, curve.evaluate(t), axis=0)
-    if spec.kind != "bezier":
+    if not info.handles:
         n = len(spec.points)
         for name in _per_key_fields(spec):
             if name in ("tension", "bias", "continuity"):
@@ -129,7 +132,7 @@ def append_key(spec: CurveSpec, point: np.ndarray, after: int) -> tuple[CurveSpe
     """
     n = len(spec.points)
     new = copy.deepcopy(spec)
-    if spec.kind == "bezier":
+    if kind_info(spec.kind).handles:
         if after < 0:
             added = surgery.straight_bezier(point, spec.points[0])[:-1]
             new.points = np.concatenate([added, spec.points])
@@ -153,7 +156,8 @@ def delete_key(spec: CurveSpec, key: int) -> CurveSpec:
     """Without key ``key``; a Bezier joint goes with its two handles (a handle alone is
     refused)."""
     n = len(spec.points)
-    if spec.kind == "bezier":
+    handles = kind_info(spec.kind).handles
+    if handles:
         if key % 3:
             raise Refused("a Bezier handle goes with its joint: select the joint")
         rows = np.arange(key - 1, key + 2) % n
@@ -167,7 +171,7 @@ def delete_key(spec: CurveSpec, key: int) -> CurveSpec:
     new.points = spec.points[keep]
     for name in _per_key_fields(spec):
         setattr(new, name, getattr(spec, name)[keep])
-    if spec.kind == "bezier" and spec.closed and key == 0 and len(keep):
+    if handles and spec.closed and key == 0 and len(keep):
         new.points = np.roll(new.points, -1, axis=0)  # the next joint becomes key 0
     return new
 
@@ -198,7 +202,7 @@ def with_handle(spec: CurveSpec, curve: Any, key: int, handle: str, tip: np.ndar
     (``splines.surgery.to_hermite``: a ghost handle's drag). Returns the spec and whether it
     was converted. One shared tangent per key moves both of the key's handles.
     """
-    converted = spec.kind != "hermite"
+    converted = not kind_info(spec.kind).takes("tangents")
     if converted:
         hermite = surgery.to_hermite(curve)
         new = _clean_spec(spec, "hermite", hermite.points.copy(), closed=spec.closed,
@@ -229,10 +233,11 @@ def with_kind(spec: CurveSpec, curve: Any, kind: str) -> CurveSpec:
     """
     closed = spec.closed
     try:
-        if kind == "bezier":
+        target = kind_info(kind)
+        if target.handles:
             bezier = surgery.to_bezier_spline(curve)
             return _clean_spec(spec, kind, bezier.points.copy(), closed=closed)
-        if kind == "hermite":
+        if target.takes("tangents"):
             source = curve if spec.kind in INTERPOLATING_KINDS else \
                 splines.CatmullRomSpline(spec.points, closed=closed)
             hermite = surgery.to_hermite(source)
@@ -256,7 +261,7 @@ def toggled_closed(spec: CurveSpec) -> CurveSpec:
     new.closed = not spec.closed
     if new.closed:
         new.ends, new.start_tangent, new.end_tangent = "natural", None, None
-    if spec.kind == "bezier":
+    if kind_info(spec.kind).handles:
         new.points = spec.points[:-1] if new.closed else np.concatenate(
             [spec.points, spec.points[:1]])
     return new
@@ -276,7 +281,7 @@ def with_parameter(spec: CurveSpec, name: str, value: float, key: int | None = N
     low, high = PARAMETER_RANGES[name]
     value = float(np.clip(value, low, high))
     new = copy.deepcopy(spec)
-    per_key = spec.kind == "kochanek-bartels" and name != "width" and key is not None
+    per_key = name in kind_info(spec.kind).per_key and key is not None
     if per_key:
         values = np.broadcast_to(np.asarray(getattr(spec, name), float),
                                  (len(spec.points),)).copy()
