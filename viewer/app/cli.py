@@ -47,7 +47,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["main", "build_parser", "load_scene", "parse_size", "EXIT_USAGE"]
+from viewer.app.arguments import parse_size
+
+__all__ = ["main", "build_parser", "parse_size", "EXIT_USAGE"]
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -116,28 +118,6 @@ def _subparsers(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser
     ]
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    """``"1024x768"`` → ``(1024, 768)``.
-
-    Examples
-    --------
-    >>> parse_size("640x480")
-    (640, 480)
-    """
-    from viewer.scene.model import MAX_IMAGE_SIDE
-
-    parts = text.lower().replace("×", "x").split("x")
-    try:
-        width, height = (int(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected WIDTHxHEIGHT in pixels (e.g. 1024x768), got {text!r}") from None
-    if not (0 < width <= MAX_IMAGE_SIDE and 0 < height <= MAX_IMAGE_SIDE):
-        raise argparse.ArgumentTypeError(
-            f"expected sides of 1 to {MAX_IMAGE_SIDE} pixels, got {text!r}")
-    return width, height
-
-
 def _finite(text: str) -> float:
     try:
         value = float(text)
@@ -177,57 +157,6 @@ def _kinds() -> tuple[str, ...]:
     from viewer.scene import KINDS
 
     return KINDS
-
-
-def load_scene(path: str | None, kind: str | None = None, closed: bool = False) -> Any:
-    """The scene named on the command line: a scene file, a points file, or the demo.
-
-    Parameters
-    ----------
-    path : str or None
-        None gives :meth:`viewer.scene.Scene.demo`.
-    kind : str, optional
-        The curve kind for a points file (default ``catmull-rom``); an error with a scene
-        file, whose curves name their own kinds.
-    closed : bool
-        A closed (periodic) curve through a points file's points; an error otherwise.
-
-    Raises
-    ------
-    viewer.scene.SceneError, ValueError
-        Invalid file (the message names the file and place).
-
-    Examples
-    --------
-    >>> len(load_scene(None).curves)
-    6
-    """
-    from viewer.scene import Scene
-    from viewer.scene.points import POINTS_SUFFIXES, is_points_file, load_points
-
-    if path is None:
-        if kind is not None or closed:
-            raise _UserError(f"{'--kind' if kind is not None else '--closed'} is for points "
-                             "files; no SCENE was given")
-        return Scene.demo()
-    if is_points_file(path):
-        extra = {"closed": True} if closed else {}
-        return Scene.from_points(load_points(path), kind=kind or "catmull-rom", source=path,
-                                 **extra)
-    suffix = Path(path).suffix.lower()
-    if suffix == ".svg" and _svg_importer() is not None:
-        return _svg_importer().scene_from_svg(path)
-    if suffix not in ("", ".json"):
-        known = ".json (scene), " + ", ".join(POINTS_SUFFIXES) + " (points)"
-        if _svg_importer() is not None:
-            known += ", .svg (drawing)"
-        raise _UserError(f"{path}: unknown file type '{suffix}'; expected {known}")
-    if kind is not None or closed:
-        option, what = ("--kind", "name their kinds") if kind is not None else (
-            "--closed", "say whether they are closed")
-        raise _UserError(f"{option} is for points files (.csv, .tsv, .txt, .npy); {path} is a "
-                         f"scene file whose curves {what}")
-    return Scene.load(path)
 
 
 #: ``--overlay`` words: short names and the scene's own field names (``-`` or ``_``).
@@ -296,20 +225,12 @@ def _data_bounds(scene: Any) -> tuple[float, float, float, float]:
 
 def _scene(args: argparse.Namespace) -> Any:
     """The command's scene: loaded (``--kind``, ``--closed``) and given the picture options."""
+    from viewer.scene.opening import load_scene
     from viewer.scene.points import is_points_file
 
     scene = load_scene(args.scene, args.kind, getattr(args, "closed", False))
     args._points_file = bool(args.scene) and is_points_file(args.scene)
     return _apply_picture_options(scene, args)
-
-
-def _svg_importer() -> Any:
-    """``viewer.scene.svg_import`` where it is installed (SVG drawings as scenes)."""
-    if importlib.util.find_spec("viewer.scene.svg_import") is None:
-        return None
-    from viewer.scene import svg_import
-
-    return svg_import if hasattr(svg_import, "scene_from_svg") else None
 
 
 def _check_picture(size: Sequence[int], what: str) -> None:
@@ -491,6 +412,7 @@ def _command_compare(args: argparse.Namespace) -> int:
 
 def _command_check(args: argparse.Namespace) -> int:
     from viewer.export.check import check
+    from viewer.scene.opening import load_scene
 
     return check(load_scene(args.scene, args.kind, args.closed))
 
@@ -676,6 +598,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     from viewer.gl.context import GLUnavailableError
     from viewer.layers import PictureError
+    from viewer.scene.opening import error_line
 
     arguments = list(sys.argv[1:] if argv is None else argv)
     parser, window = build_parser()
@@ -694,16 +617,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.run(args))
     except (_UserError, ValueError, OSError, GLUnavailableError) as error:
         # NB: SceneError is a ValueError; its message already starts with the file name.
-        message = str(error) or type(error).__name__
+        message = error_line(error)
         if isinstance(error, PictureError):
             # The layer model knows the scene path of the culprit, not the file it came from.
             message = f"{getattr(args, 'scene', None) or '<demo scene>'}: {message}"
-        if isinstance(error, OSError) and error.filename and error.strerror:
-            message = f"{error.filename}: {error.strerror}"
-        hint = getattr(error, "hint", None)  # a limit: how to raise it
-        if hint:
-            message += f"; {hint}"
-        print(f"splineview: error: {' '.join(message.split())}", file=sys.stderr)
+        print(f"splineview: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("splineview: interrupted", file=sys.stderr)

@@ -94,7 +94,7 @@ def _corner_angle(text: str) -> float | None:
 
 
 def _size(text: str) -> tuple[int, int]:
-    from viewer.app.cli import parse_size
+    from viewer.app.arguments import parse_size
 
     return parse_size(text)
 
@@ -281,7 +281,7 @@ def command_fit(args: argparse.Namespace) -> int:
             f"{args.points}: the {curve.kind} fit misses --tolerance {args.tolerance:g}: a point "
             f"is {curve.fit_deviation:.3g} from the curve; nothing written (a larger "
             "--tolerance, or --kind bezier, fits closer)")
-    extra = {"tension": args.tension} if args.kind == "cardinal" else {}
+    extra = {"tension": args.tension} if splines.kind_info(args.kind).takes("tension") else {}
     scene = Scene.from_points(
         curve.points, kind=curve.kind, closed=curve.closed, source=args.points, **extra
     )
@@ -314,7 +314,8 @@ def _simplified_spec(spec: Any, tolerance: float, kind: str | None, where: str) 
         ends="natural",
         start_tangent=None,
         end_tangent=None,
-        tension=float(getattr(curve, "tension", 0.0)) if curve.kind == "cardinal" else 0.0,
+        tension=float(getattr(curve, "tension", 0.0))
+        if splines.kind_info(curve.kind).takes("tension") else 0.0,
         bias=0.0,
         continuity=0.0,
         alpha=0.0,
@@ -331,7 +332,7 @@ def _simplified_spec(spec: Any, tolerance: float, kind: str | None, where: str) 
 
 def command_simplify(args: argparse.Namespace) -> int:
     """``splineview simplify SCENE --tolerance T``: every curve with fewer keys."""
-    from viewer.app.cli import load_scene
+    from viewer.scene.opening import load_scene
 
     output = _output(args.output, args.scene, "-simplified.json", args.force)
     scene = load_scene(args.scene)
@@ -448,14 +449,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     >>> main(["trace", "missing.png"])   # stderr: splineview: error: missing.png: cannot read: ...
     2
     """
+    from viewer.scene.opening import error_line
+
     parser = _Parser(prog="splineview")
     add_parsers(parser.add_subparsers(dest="command", required=True, parser_class=_Parser))
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     try:
         return int(args.run(args))
     except (ValueError, OSError) as error:
-        message = str(error) or type(error).__name__
-        if isinstance(error, OSError) and error.filename and error.strerror:
-            message = f"{error.filename}: {error.strerror}"
-        print(f"splineview: error: {' '.join(message.split())}", file=sys.stderr)
+        print(f"splineview: error: {error_line(error)}", file=sys.stderr)
         return EXIT_USAGE

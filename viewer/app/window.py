@@ -770,7 +770,7 @@ def show(scene: Scene, path: str | os.PathLike[str] | None = None) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m viewer.app.window [SCENE] [--kind KIND]``: the window on a scene file,
     points file or drawing (as ``splineview SCENE`` reads it), or the demo."""
-    from viewer.app.cli import load_scene
+    from viewer.scene.opening import error_line, load_scene
 
     args = list(sys.argv[1:] if argv is None else argv)
     kind = None
@@ -782,7 +782,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         scene = load_scene(path, kind)
     except Exception as error:  # noqa: BLE001 -- the CLI's one-line errors, and the rest
-        print(f"splineview: {error}", file=sys.stderr)
+        print(f"splineview: {error_line(error)}", file=sys.stderr)
         return 2
     try:
         show(scene, path)

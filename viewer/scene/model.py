@@ -61,11 +61,11 @@ from .schema import (  # the file format's names, part of the model's API too
     SHADINGS,
     SURFACE_KINDS,
     SURFACE_OPS,
+    Problem,
     SceneError,
     is_number,
-    Problem,
-    show,
     parse_color,
+    show,
 )
 
 if TYPE_CHECKING:
@@ -96,6 +96,7 @@ __all__ = [
     "limit",
     "parse_color",
     "read_limited",
+    "read_source",
 ]
 
 #: Limits on input and work (see ``LIMITS``: each can be raised by an environment variable).
@@ -296,6 +297,33 @@ def read_limited(path: str | os.PathLike[str], *, text: bool = True) -> bytes:
             f"more than {most} bytes (not a regular file; the limit is {most})", "file_bytes"
         )
     return data
+
+
+def read_source(path: str | os.PathLike[str], *, text: bool = True) -> bytes:
+    """The bytes of an input file, its failures worded once for every reader.
+
+    :func:`read_limited` with what can go wrong as a :class:`SceneError` naming the file:
+    over the ``file_bytes`` limit (``error.hint`` says how to raise it) or unreadable
+    (``"scene.json: cannot read: No such file or directory"``). Scene files, points files,
+    drawings and images all read through here.
+
+    Examples
+    --------
+    >>> try:
+    ...     read_source("missing.json")
+    ... except SceneError as error:
+    ...     print(error)
+    missing.json: cannot read: No such file or directory
+    """
+    source = os.fspath(path)
+    try:
+        return read_limited(source, text=text)
+    except LimitError as error:
+        found = SceneError(source, "", str(error))
+        found.hint = error.hint
+        raise found from None
+    except OSError as error:
+        raise SceneError(source, "", f"cannot read: {error.strerror}") from None
 
 
 # --------------------------------------------------------------------------- data classes
@@ -794,15 +822,7 @@ class Scene:
         True
         """
         source = os.fspath(path)
-        try:
-            data = read_limited(source)
-        except LimitError as error:
-            found = SceneError(source, "", str(error))
-            found.hint = error.hint
-            raise found from None
-        except OSError as error:
-            raise SceneError(source, "", f"cannot read: {error.strerror}") from None
-        return cls.loads(data, source)
+        return cls.loads(read_source(source), source)
 
     @classmethod
     def loads(cls, text: str | bytes, source: str = "<string>") -> Scene:
@@ -1647,7 +1667,7 @@ def _curve_consistency(spec: CurveSpec, given: dict[str, Any], where: str) -> No
         key = "tangents_in" if spec.tangents_in is not None else "tangents_out"
         raise Problem(f"{where}.{key}", "give either tangents or tangents_in and tangents_out")
     if (
-        spec.kind == "hermite"
+        REGISTRY[spec.kind].takes("tangents")
         and spec.tangents is None
         and spec.tangents_in is None is spec.tangents_out
     ):

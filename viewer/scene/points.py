@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from viewer.scene import MAX_POINTS_PER_CURVE
-from viewer.scene.model import LimitError, limit, read_limited
+from viewer.scene.model import LimitError, limit, read_source
 
 __all__ = ["POINTS_SUFFIXES", "is_points_file", "load_points"]
 
@@ -85,12 +85,7 @@ def load_points(path: str | os.PathLike[str]) -> np.ndarray:
             f"{name}: unsupported points file; expected one of {', '.join(POINTS_SUFFIXES)}"
         )
     most = limit("points", MAX_POINTS_PER_CURVE)
-    try:
-        data = read_limited(name, text=suffix != ".npy")
-    except LimitError as error:
-        raise LimitError(f"{name}: {error}", "file_bytes") from None
-    except OSError as error:
-        raise ValueError(f"{name}: cannot read: {error.strerror}") from None
+    data = read_source(name, text=suffix != ".npy")
     if suffix == ".npy":
         return _read_npy(io.BytesIO(data), name, most)
     return _read_text(data, name, most)

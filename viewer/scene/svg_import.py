@@ -52,11 +52,10 @@ import numpy as np
 from viewer.scene.model import (
     Camera,
     CurveSpec,
-    LimitError,
     Overlays,
     Scene,
     SceneError,
-    read_limited,
+    read_source,
 )
 
 __all__ = ["ARC_TOLERANCE_PX", "dropped_summary", "scene_from_svg", "subpaths_from_svg"]
@@ -212,12 +211,7 @@ def _parse(path_or_text):
         source, data = "<svg text>", path_or_text.encode("utf-8")
     else:
         source = os.fspath(path_or_text)
-        try:
-            data = read_limited(source, text=True)
-        except LimitError as error:
-            raise SceneError(source, "", str(error)) from None
-        except OSError as error:
-            raise SceneError(source, "", f"cannot read: {error.strerror}") from None
+        data = read_source(source, text=True)
     try:
         data = _with_every_path_d(data)
         svg = se.SVG.parse(io.BytesIO(data), reify=True, ppi=96.0)

@@ -48,7 +48,7 @@ from viewer.scene.model import (
     Scene,
     SceneError,
     check_limit,
-    read_limited,
+    read_source,
 )
 
 __all__ = ["ink_mask", "outlines", "scene_from_image"]
@@ -211,12 +211,7 @@ def _grey_image(source: str) -> np.ndarray:
     """The image at ``source`` in grey levels in [0, 1], transparency as white."""
     from PIL import Image, UnidentifiedImageError
 
-    try:
-        data = read_limited(source, text=False)
-    except LimitError as error:
-        raise SceneError(source, "", str(error)) from None
-    except OSError as error:
-        raise SceneError(source, "", f"cannot read: {error.strerror}") from None
+    data = read_source(source, text=False)
     try:
         with Image.open(io.BytesIO(data)) as image:
             check_limit("image_pixels", image.width * image.height, "the image")

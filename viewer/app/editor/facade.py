@@ -33,7 +33,9 @@ from typing import Any
 
 import numpy as np
 
+from splines.registry import kind_info
 from viewer.scene import KINDS, CurveSpec, Scene
+from viewer.scene.opening import error_line, load_scene
 
 from . import files, keymap, operations, overlays, panel
 from .cache import CurveCache
@@ -719,7 +721,7 @@ class Editor:
     def cycle_alpha(self) -> None:
         """Catmull-Rom parametrization: uniform → centripetal → chordal → uniform (A)."""
         index = self.active_curve
-        if index is not None and self.scene.curves[index].kind == "catmull-rom":
+        if index is not None and kind_info(self.scene.curves[index].kind).takes("alpha"):
             alpha = self.scene.curves[index].alpha
             self.set_parameter("alpha", {0.0: 0.5, 0.5: 1.0}.get(alpha, 0.0))
         else:
@@ -1048,7 +1050,6 @@ class Editor:
         """Replace the scene by the one read from ``path`` (a scene file, points file or
         drawing, as ``splineview SCENE`` reads it). Unsaved edits of the current scene
         stay in its recovery copy. A file that does not load changes nothing."""
-        from viewer.app.cli import load_scene  # NB: here, the CLI imports the window
 
         path = Path(os.path.expanduser(os.fspath(path)))
         try:
@@ -1056,7 +1057,7 @@ class Editor:
                 raise ValueError(f"{path} is a folder")
             scene = load_scene(os.fspath(path))
         except Exception as error:  # noqa: BLE001 -- any reader's failure: not opened
-            self.report_error(f"NOT opened: {error}")
+            self.report_error(f"NOT opened: {error_line(error)}")
             return False
         kept = self.close()
         for name in (f.name for f in dataclasses.fields(Scene)):
@@ -1226,7 +1227,10 @@ class Editor:
         >>> [row.text for row in Editor(Scene.demo()).panel()][:2]
         ['curves[0] of 6: natural (open)', '7 keys, 6 segments']
         """
-        return panel.panel_rows(self)
+        index = self.active_curve
+        return panel.panel_rows(panel.PanelState(
+            self.scene, index, self.curve(index).segments if index is not None else 0,
+            self.selection, self.speed, self.marker_visible, self.modified, self.status))
 
     def help_lines(self) -> list[str]:
         """The help overlay's text (H): every key and gesture (:mod:`.keymap`)."""
@@ -1250,10 +1254,16 @@ class Editor:
     def overlay_layer(self) -> Any:
         """The overlays as a :class:`viewer.layers.Layer` in pixel space (what the window
         draws over the scene)."""
-        return overlays.overlay_layer(self)
+        return overlays.overlay_layer(self._overlay_state())
 
     def overlay_primitives(self) -> list[Primitive]:
         """What the window draws over the scene, in framebuffer pixels: ghost handles,
         curvature combs, continuity markers, hover and selection rings, the marker
         (:mod:`.overlays`)."""
-        return overlays.overlay_primitives(self)
+        return overlays.overlay_primitives(self._overlay_state())
+
+    def _overlay_state(self) -> overlays.OverlayState:
+        return overlays.OverlayState(
+            self.scene, self.mvp(), self.framebuffer_size, self.picker,
+            self.hover, self.selection, self.stroke, self.marker(),
+            float(self.view.scale().max()))

@@ -2,9 +2,10 @@
 
 Ghost handles, hover and selection rings, the animation marker and the stroke being
 sketched, as :class:`Primitive`\\ s: polylines, segments and discs with a colour and a
-width. Everything here reads the editor; nothing edits it. Curvature combs and continuity
-markers are scene layers (:func:`viewer.layers.curvature_comb_layer`,
-:func:`viewer.layers.continuity_markers_layer`), drawn by every backend alike.
+width. Everything here reads an :class:`OverlayState` (the few values the editor hands
+over); nothing edits it. Curvature combs and continuity markers are scene layers
+(:func:`viewer.layers.curvature_comb_layer`, :func:`viewer.layers.continuity_markers_layer`),
+drawn by every backend alike.
 
 The window draws them through the shared layer model: :func:`overlay_layer` turns them
 into one :class:`viewer.layers.Layer` in pixel space, drawn by the same renderer code as
@@ -25,10 +26,14 @@ from .constants import GHOST_KINDS
 from .viewport import pad3
 
 if TYPE_CHECKING:
-    from .facade import Editor
+    from viewer.scene import Scene
 
-__all__ = ["Primitive", "overlay_primitives", "overlay_layer", "CONTINUITY_COLORS", "HOVER_COLOR",
-           "SELECTION_COLOR", "GHOST_COLOR", "COMB_COLOR", "MARKER_COLOR", "STROKE_COLOR"]
+    from .picking import Pick, Picker
+    from .sketch import Stroke
+
+__all__ = ["OverlayState", "Primitive", "overlay_primitives", "overlay_layer",
+           "CONTINUITY_COLORS", "HOVER_COLOR", "SELECTION_COLOR", "GHOST_COLOR", "COMB_COLOR",
+           "MARKER_COLOR", "STROKE_COLOR"]
 
 #: Continuity marker colours (RGBA), by joint order: the scene layer's (the panel's key).
 CONTINUITY_COLORS = OverlayStyle.continuity_colors
@@ -57,10 +62,30 @@ class Primitive:
     closed: bool = False
 
 
-def overlay_primitives(editor: Editor) -> list[Primitive]:
+@dataclass(frozen=True)
+class OverlayState:
+    """What the overlays are drawn from: the editor hands these values over.
+
+    ``mvp`` is scene → clip space (4, 4) for a framebuffer of ``framebuffer_size``
+    pixels; ``picker`` gives the tangent handles; ``marker`` is (position, tangent,
+    normal) or None; ``pixels_per_unit`` turns the marker's size (``scene.animation.size``) into pixels.
+    """
+
+    scene: Scene
+    mvp: np.ndarray
+    framebuffer_size: tuple[int, ...]
+    picker: Picker
+    hover: Pick | None
+    selection: Pick | None
+    stroke: Stroke | None
+    marker: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    pixels_per_unit: float
+
+
+def overlay_primitives(editor: OverlayState) -> list[Primitive]:
     """The editor's overlays, in framebuffer pixels (see :meth:`Editor.overlay_primitives`)."""
     primitives: list[Primitive] = []
-    mvp, viewport = editor.mvp(), editor.framebuffer_size
+    mvp, viewport = editor.mvp, editor.framebuffer_size
     scene = editor.scene
     overlays = scene.overlays
 
@@ -85,15 +110,14 @@ def overlay_primitives(editor: Editor) -> list[Primitive]:
     stroke = editor.stroke
     if stroke is not None and len(stroke.pixels) >= 2:
         primitives.append(Primitive("polyline", stroke.array(), STROKE_COLOR, 2.0))
-    marker = editor.marker()
-    if marker is not None:
-        primitives += _marker(marker, px, float(scene.animation.size)
-                              * float(editor.view.scale().max()))
+    if editor.marker is not None:
+        primitives += _marker(editor.marker, px, float(scene.animation.size)
+                              * editor.pixels_per_unit)
     return [p for p in primitives if np.isfinite(p.points).all() and
             (p.ends is None or np.isfinite(p.ends).all())]
 
 
-def overlay_layer(editor: Editor) -> Layer:
+def overlay_layer(editor: OverlayState) -> Layer:
     """The editor's overlays as one layer of the layer model, in window pixels."""
     layer = Layer("editor", space="pixels")
     for p in overlay_primitives(editor):

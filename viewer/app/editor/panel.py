@@ -20,9 +20,11 @@ import numpy as np
 from .operations import PARAMETER_RANGES, kind_parameters, parameter_value
 
 if TYPE_CHECKING:
-    from .facade import Editor
+    from viewer.scene import Scene
 
-__all__ = ["PanelRow", "panel_rows", "slider_at", "slider_value", "PANEL_ORIGIN",
+    from .picking import Pick
+
+__all__ = ["PanelRow", "PanelState", "panel_rows", "slider_at", "slider_value", "PANEL_ORIGIN",
            "PANEL_ROW_HEIGHT", "PANEL_WIDTH", "PANEL_SLIDER_X"]
 
 PANEL_ORIGIN = (8.0, 8.0)
@@ -46,7 +48,25 @@ class PanelRow:
     rect: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
 
-def panel_rows(editor: Editor) -> list[PanelRow]:
+@dataclass(frozen=True)
+class PanelState:
+    """What the panel shows, and nothing more: the editor hands these values over.
+
+    ``segments`` is the active curve's segment count (0 with no active curve); ``speed``
+    the marker's speed factor, shown while ``marker_visible``.
+    """
+
+    scene: Scene
+    active_curve: int | None
+    segments: int
+    selection: Pick | None
+    speed: float
+    marker_visible: bool
+    modified: bool
+    status: str
+
+
+def panel_rows(editor: PanelState) -> list[PanelRow]:
     """The panel's rows for the editor's current state (see :meth:`Editor.panel`)."""
     rows: list[PanelRow] = []
     scene, selection = editor.scene, editor.selection
@@ -58,8 +78,7 @@ def panel_rows(editor: Editor) -> list[PanelRow]:
         # NB: numbered as in the scene file (curves[0] is the first), with the count.
         rows.append(PanelRow(f"curves[{index}] of {len(scene.curves)}: {spec.kind} "
                              f"({'closed' if spec.closed else 'open'})"))
-        rows.append(PanelRow(f"{len(spec.points)} keys, {editor.curve(index).segments} "
-                             "segments"))
+        rows.append(PanelRow(f"{len(spec.points)} keys, {editor.segments} segments"))
         key = selection.key if selection is not None else 0
         for name in (*kind_parameters(spec.kind), "width"):
             low, high = PARAMETER_RANGES[name]
