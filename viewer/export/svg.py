@@ -31,7 +31,8 @@ True
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 from xml.sax.saxutils import escape, quoteattr
 
@@ -56,8 +57,8 @@ from viewer.layers import (
 )
 from viewer.scene import parse_color
 
-__all__ = ["PERSPECTIVE_TOLERANCE_PX", "SVG_BYTES_PER_KEY", "scene_to_svg", "write_svg",
-           "bezier_pixels"]
+__all__ = ["PERSPECTIVE_TOLERANCE_PX", "SVG_BYTES_PER_KEY", "SVG_DRAWERS", "SvgTarget",
+           "bezier_pixels", "scene_to_svg", "svg_primitive", "write_svg"]
 
 #: Largest allowed distance, in pixels, between an SVG cubic and the true perspective
 #: projection of the piece of curve it stands for (3D cameras only).
@@ -261,52 +262,108 @@ def _faded_curve(primitive: CurvePrimitive, camera: Any, viewport: tuple[int, in
     return "".join(parts)
 
 
-def _svg_primitive(primitive: Any, mvp: np.ndarray | None, camera: Any,
-                   viewport: tuple[int, int]) -> str:
-    """One layer primitive as SVG elements."""
-    if isinstance(primitive, Rect):
-        corners = np.array([primitive.corner, np.add(primitive.corner, primitive.size)])
-        pixels, _ = _svg_pixels(corners, mvp, viewport)
-        (x0, y0), (x1, y1) = pixels.min(axis=0), pixels.max(axis=0)
-        return (f'<rect x="{x0:.2f}" y="{y0:.2f}" width="{x1 - x0:.2f}" '
-                f'height="{y1 - y0:.2f}" {_paint(primitive.color, "fill")}/>')
-    if isinstance(primitive, CurvePrimitive):
-        pieces = bezier_pixels(primitive.curve, camera, viewport)
-        name = f" data-name={quoteattr(primitive.name)}" if primitive.name else ""
-        return (f'<path{name} data-kind="{primitive.kind}" '
-                f'd="{_path_data(pieces, primitive.curve.closed)}" '
-                f'{_stroke(primitive.style.color, primitive.style.width, primitive.style.dash)}/>')
-    if isinstance(primitive, Polylines):
-        parts = []
-        for path, closed in zip(primitive.paths, primitive.closed, strict=True):
-            pixels, clip_w = _svg_pixels(path, mvp, viewport)
-            # NB: a path through a key behind a perspective eye has no outline on screen.
-            if len(pixels) >= 2 and (clip_w > 0).all():
-                style = primitive.style
-                parts.append(f'<path d="{_polyline_data(pixels, closed and len(pixels) > 2)}" '
-                             f'{_stroke(style.color, style.width, style.dash)}/>')
-        return "".join(parts)
-    if isinstance(primitive, Segments):
-        a, wa = _svg_pixels(primitive.starts, mvp, viewport)
-        b, wb = _svg_pixels(primitive.ends, mvp, viewport)
-        keep = (wa > 0) & (wb > 0)
-        segments = np.concatenate([a[keep], b[keep]], axis=1)
-        data = _number_format(len(segments), "M%.3f,%.3f L%.3f,%.3f") % tuple(
-            segments.ravel().tolist())
-        return f'<path d="{data}" {_stroke(primitive.style.color, primitive.style.width)}/>'
-    if isinstance(primitive, Discs):
-        pixels = _visible(*_svg_pixels(primitive.centers, mvp, viewport))
-        text = _circles(pixels, primitive.diameter, primitive.color)
-        if primitive.fill_color is not None and primitive.fill_diameter > 0:
-            text += _circles(pixels, primitive.fill_diameter, primitive.fill_color)
-        return text
-    if isinstance(primitive, SurfacePrimitive):
-        return ""  # NB: no shaded surfaces in SVG; the mesh exports (.glb ...) hold them
-    if isinstance(primitive, Text):
-        x, y = primitive.position
-        return (f'<text x="{x:.2f}" y="{y + primitive.size:.2f}" font-family="DejaVu Sans, '
-                f'sans-serif" font-size="{primitive.size:g}" {_paint(primitive.color, "fill")}>'
-                f"{escape(primitive.text)}</text>")
+@dataclass(frozen=True)
+class SvgTarget:
+    """Where a layer's primitives are drawn: what every SVG drawer may read.
+
+    ``mvp`` maps scene points to clip space, or is None for a layer in window pixels;
+    ``depth_fade`` is the layer's (near, far, strength) or None; ``background`` RGBA.
+    """
+
+    mvp: np.ndarray | None
+    camera: Any
+    viewport: tuple[int, int]
+    depth_fade: tuple[float, float, float] | None = None
+    background: Sequence[float] = (1.0, 1.0, 1.0, 1.0)
+
+
+def _svg_rect(primitive: Rect, target: SvgTarget) -> str:
+    corners = np.array([primitive.corner, np.add(primitive.corner, primitive.size)])
+    pixels, _ = _svg_pixels(corners, target.mvp, target.viewport)
+    (x0, y0), (x1, y1) = pixels.min(axis=0), pixels.max(axis=0)
+    return (f'<rect x="{x0:.2f}" y="{y0:.2f}" width="{x1 - x0:.2f}" '
+            f'height="{y1 - y0:.2f}" {_paint(primitive.color, "fill")}/>')
+
+
+def _svg_curve(primitive: CurvePrimitive, target: SvgTarget) -> str:
+    if target.depth_fade is not None:
+        return _faded_curve(primitive, target.camera, target.viewport, target.depth_fade,
+                            target.background)
+    pieces = bezier_pixels(primitive.curve, target.camera, target.viewport)
+    name = f" data-name={quoteattr(primitive.name)}" if primitive.name else ""
+    return (f'<path{name} data-kind="{primitive.kind}" '
+            f'd="{_path_data(pieces, primitive.curve.closed)}" '
+            f'{_stroke(primitive.style.color, primitive.style.width, primitive.style.dash)}/>')
+
+
+def _svg_polylines(primitive: Polylines, target: SvgTarget) -> str:
+    parts = []
+    for path, closed in zip(primitive.paths, primitive.closed, strict=True):
+        pixels, clip_w = _svg_pixels(path, target.mvp, target.viewport)
+        # NB: a path through a key behind a perspective eye has no outline on screen.
+        if len(pixels) >= 2 and (clip_w > 0).all():
+            style = primitive.style
+            parts.append(f'<path d="{_polyline_data(pixels, closed and len(pixels) > 2)}" '
+                         f'{_stroke(style.color, style.width, style.dash)}/>')
+    return "".join(parts)
+
+
+def _svg_segments(primitive: Segments, target: SvgTarget) -> str:
+    a, wa = _svg_pixels(primitive.starts, target.mvp, target.viewport)
+    b, wb = _svg_pixels(primitive.ends, target.mvp, target.viewport)
+    keep = (wa > 0) & (wb > 0)
+    segments = np.concatenate([a[keep], b[keep]], axis=1)
+    data = _number_format(len(segments), "M%.3f,%.3f L%.3f,%.3f") % tuple(
+        segments.ravel().tolist())
+    return f'<path d="{data}" {_stroke(primitive.style.color, primitive.style.width)}/>'
+
+
+def _svg_discs(primitive: Discs, target: SvgTarget) -> str:
+    pixels = _visible(*_svg_pixels(primitive.centers, target.mvp, target.viewport))
+    text = _circles(pixels, primitive.diameter, primitive.color)
+    if primitive.fill_color is not None and primitive.fill_diameter > 0:
+        text += _circles(pixels, primitive.fill_diameter, primitive.fill_color)
+    return text
+
+
+def _svg_surface(primitive: SurfacePrimitive, target: SvgTarget) -> str:
+    return ""  # NB: no shaded surfaces in SVG; the mesh exports (.glb ...) hold them
+
+
+def _svg_text(primitive: Text, target: SvgTarget) -> str:
+    x, y = primitive.position
+    return (f'<text x="{x:.2f}" y="{y + primitive.size:.2f}" font-family="DejaVu Sans, '
+            f'sans-serif" font-size="{primitive.size:g}" {_paint(primitive.color, "fill")}>'
+            f"{escape(primitive.text)}</text>")
+
+
+#: Layer primitive type → its SVG drawer ``(primitive, target) -> SVG text``. A new
+#: primitive is drawn by adding its entry here (:func:`svg_primitive` refuses unknown ones).
+SVG_DRAWERS: dict[type, Callable[[Any, SvgTarget], str]] = {
+    Rect: _svg_rect,
+    CurvePrimitive: _svg_curve,
+    Polylines: _svg_polylines,
+    Segments: _svg_segments,
+    Discs: _svg_discs,
+    SurfacePrimitive: _svg_surface,
+    Text: _svg_text,
+}
+
+
+def svg_primitive(primitive: Any, target: SvgTarget) -> str:
+    """One layer primitive as SVG elements, by its entry in :data:`SVG_DRAWERS`.
+
+    Examples
+    --------
+    >>> from viewer.layers import Discs
+    >>> svg_primitive(Discs(np.array([[10.0, 20.0]]), (0, 0, 0, 1), 4.0),
+    ...               SvgTarget(None, None, (100, 100)))[:41]
+    '<g fill="#000000" stroke="none"><circle c'
+    """
+    for cls in type(primitive).__mro__:
+        drawer = SVG_DRAWERS.get(cls)
+        if drawer is not None:
+            return drawer(primitive, target)
     raise TypeError(f"layer primitive: unknown type {type(primitive).__name__}")
 
 
@@ -371,11 +428,9 @@ def scene_to_svg(scene: Any, size: Sequence[int] | None = None) -> str:
         f'<rect width="{width}" height="{height}" {_paint(background[:3] + (1.0,), "fill")}/>'
     ]
     for layer in build_layers(scene, viewport, style=OverlayStyle()):
-        matrix = mvp if layer.space == "scene" else None
-        parts = [_faded_curve(p, scene.camera, viewport, layer.depth_fade, background)
-                 if layer.depth_fade is not None and isinstance(p, CurvePrimitive)
-                 else _svg_primitive(p, matrix, scene.camera, viewport)
-                 for p in layer.primitives]
+        target = SvgTarget(mvp if layer.space == "scene" else None, scene.camera, viewport,
+                           layer.depth_fade, background)
+        parts = [svg_primitive(p, target) for p in layer.primitives]
         body.append(f'<g id="{layer.name}">' + "".join(parts) + "</g>")
 
     note = ""
