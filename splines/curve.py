@@ -479,83 +479,12 @@ class Curve:
         if m == 0:
             return out
         if m > _FEW_PARAMETERS:
-            self._evaluate_blocks(params, nu, out)
+            _evaluate_blocks(self, params, nu, out)
         elif self._tables_cached:
-            self._evaluate_few(params, nu, out)
+            _evaluate_few(self, params, nu, out)
         else:
-            self._evaluate_few_scattered(params, nu, out)
+            _evaluate_few_scattered(self, params, nu, out)
         return out
-
-    def _evaluate_few(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
-        """Up to 2¹⁰ parameters on a cache-resident curve, in eight numpy calls.
-
-        One gather brings every power's coefficients as a contiguous ``(m, dim)`` array,
-        ``u`` is repeated per coordinate, and Horner's rule runs in place on arrays of one
-        shape: no broadcasting, no strides, no third array (each of those costs as much
-        again per call at this size). 10³ parameters on a 10³-key curve: 13.5 µs in 2D and
-        18.6 µs in 3D, against 25 and 28 µs gathering whole segments.
-        """
-        m, dim = len(params), self.dim
-        table = self._power_table("powers", nu)
-        segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
-        local = (params - segment).repeat(dim).reshape(m, dim)
-        # NB: "wrap" checks no bounds (parameters are validated; row ``segments`` exists).
-        gathered = table.take(segment, axis=1, mode="wrap")  # (used, m, dim), fresh
-        _horner_in_place(gathered, local, out)
-
-    def _evaluate_few_scattered(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
-        """Up to 2¹⁰ parameters on a curve too big for the cache: one gather of whole
-        segments (one or two cache lines a parameter, against one per power or
-        coordinate), then Horner's rule on ``(m, dim)`` strided operands."""
-        m, dim, used = len(params), self.dim, 4 - nu
-        rows = self._power_table("segments", nu)
-        segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
-        local = params - segment
-        gathered = rows.take(segment, axis=0, mode="wrap").reshape(m, dim, used)
-        _horner(gathered, local[:, None], used, out)
-
-    def _evaluate_blocks(self, params: np.ndarray, nu: int, out: np.ndarray) -> None:
-        """More than 2¹⁰ parameters: Horner's rule a coordinate at a time, block by block.
-
-        Two layouts of the same coefficients (see :meth:`_power_table`): whole segments
-        for up to 2¹³ parameters (one block, one gather), one coordinate at a time beyond
-        (each operand contiguous). NB: measured against gathering every coordinate in one
-        call and running Horner's rule on ``(dim, block)`` operands (fewer calls, but
-        strided and broadcast ones): 3-30 % slower here, so not taken.
-        """
-        m, dim, used = len(params), self.dim, 4 - nu
-        by_rows = m <= _ROW_PARAMETERS
-        if by_rows:
-            table, block = self._power_table("segments", nu), m
-            width = table.shape[1]
-        else:
-            table, block = self._power_table("coordinates", nu), min(m, _EVALUATION_BLOCK)
-            width = table.shape[2]
-        # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold cost
-        # page faults on every call.
-        floor = scratch("evaluate.floor", (block,))
-        local = scratch("evaluate.local", (block,))
-        segment = scratch("evaluate.segment", (block,), np.intp)
-        gathered = scratch("evaluate.gathered", (block, width))
-        accumulator = scratch("evaluate.accumulator", (block,))
-        # NB: blocks keep the gathered coefficients in cache; the loop runs m / block
-        # times, each block fully vectorized.
-        for start in range(0, m, block):
-            stop = min(start + block, m)
-            size = stop - start
-            tb, kf, u, k = params[start:stop], floor[:size], local[:size], segment[:size]
-            g, acc = gathered[:size], accumulator[:size]
-            np.floor(tb, out=kf)
-            np.subtract(tb, kf, out=u)
-            k[:] = kf  # exact: small non-negative integers
-            if by_rows:
-                np.take(table, k, axis=0, out=g, mode="clip")
-            for j in range(dim):
-                if by_rows:
-                    coordinate = g[:, j * used : (j + 1) * used]
-                else:
-                    coordinate = np.take(table[j], k, axis=0, out=g, mode="clip")
-                _horner(coordinate, u, used, out[start:stop, j], acc)
 
     def _evaluate_scalar(self, t: float, nu: int, out: np.ndarray | None) -> np.ndarray:
         if out is not None:
@@ -705,3 +634,78 @@ class Curve:
             f"{type(self).__name__}({len(self._points)} points, dim={self.dim}, "
             f"segments={self.segments}, closed={self._closed})"
         )
+
+
+# -- the ways evaluate() takes, by the number of parameters ---------------------------------
+
+
+def _evaluate_few(curve: Curve, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+    """Up to 2¹⁰ parameters on a cache-resident curve, in eight numpy calls.
+
+    One gather brings every power's coefficients as a contiguous ``(m, dim)`` array,
+    ``u`` is repeated per coordinate, and Horner's rule runs in place on arrays of one
+    shape: no broadcasting, no strides, no third array (each of those costs as much
+    again per call at this size). 10³ parameters on a 10³-key curve: 13.5 µs in 2D and
+    18.6 µs in 3D, against 25 and 28 µs gathering whole segments.
+    """
+    m, dim = len(params), curve.dim
+    table = curve._power_table("powers", nu)
+    segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
+    local = (params - segment).repeat(dim).reshape(m, dim)
+    # NB: "wrap" checks no bounds (parameters are validated; row ``segments`` exists).
+    gathered = table.take(segment, axis=1, mode="wrap")  # (used, m, dim), fresh
+    _horner_in_place(gathered, local, out)
+
+def _evaluate_few_scattered(curve: Curve, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+    """Up to 2¹⁰ parameters on a curve too big for the cache: one gather of whole
+    segments (one or two cache lines a parameter, against one per power or
+    coordinate), then Horner's rule on ``(m, dim)`` strided operands."""
+    m, dim, used = len(params), curve.dim, 4 - nu
+    rows = curve._power_table("segments", nu)
+    segment = params.astype(np.intp)  # floor, as parameters are ≥ 0
+    local = params - segment
+    gathered = rows.take(segment, axis=0, mode="wrap").reshape(m, dim, used)
+    _horner(gathered, local[:, None], used, out)
+
+def _evaluate_blocks(curve: Curve, params: np.ndarray, nu: int, out: np.ndarray) -> None:
+    """More than 2¹⁰ parameters: Horner's rule a coordinate at a time, block by block.
+
+    Two layouts of the same coefficients (see :meth:`Curve._power_table`): whole segments
+    for up to 2¹³ parameters (one block, one gather), one coordinate at a time beyond
+    (each operand contiguous). NB: measured against gathering every coordinate in one
+    call and running Horner's rule on ``(dim, block)`` operands (fewer calls, but
+    strided and broadcast ones): 3-30 % slower here, so not taken.
+    """
+    m, dim, used = len(params), curve.dim, 4 - nu
+    by_rows = m <= _ROW_PARAMETERS
+    if by_rows:
+        table, block = curve._power_table("segments", nu), m
+        width = table.shape[1]
+    else:
+        table, block = curve._power_table("coordinates", nu), min(m, _EVALUATION_BLOCK)
+        width = table.shape[2]
+    # NB: scratch, not fresh arrays: fresh buffers past malloc's mmap threshold cost
+    # page faults on every call.
+    floor = scratch("evaluate.floor", (block,))
+    local = scratch("evaluate.local", (block,))
+    segment = scratch("evaluate.segment", (block,), np.intp)
+    gathered = scratch("evaluate.gathered", (block, width))
+    accumulator = scratch("evaluate.accumulator", (block,))
+    # NB: blocks keep the gathered coefficients in cache; the loop runs m / block
+    # times, each block fully vectorized.
+    for start in range(0, m, block):
+        stop = min(start + block, m)
+        size = stop - start
+        tb, kf, u, k = params[start:stop], floor[:size], local[:size], segment[:size]
+        g, acc = gathered[:size], accumulator[:size]
+        np.floor(tb, out=kf)
+        np.subtract(tb, kf, out=u)
+        k[:] = kf  # exact: small non-negative integers
+        if by_rows:
+            np.take(table, k, axis=0, out=g, mode="clip")
+        for j in range(dim):
+            if by_rows:
+                coordinate = g[:, j * used : (j + 1) * used]
+            else:
+                coordinate = np.take(table[j], k, axis=0, out=g, mode="clip")
+            _horner(coordinate, u, used, out[start:stop, j], acc)

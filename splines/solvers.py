@@ -300,17 +300,29 @@ def natural_spline_tangents(
             tangents += np.multiply.outer(end, end_tangent)
         return tangents
     if closed:
-        # The periodic solution is the bi-infinite one for the periodically repeated
-        # right-hand side; 63 samples of padding put the padding's own ends past reach
-        # (and key 0 at index 64, the start of a block).
-        pad = 2 * _TAPS - 1
-        if n > pad:
-            # NB: slices, not a modular index array: a third of the time at 10⁵ keys.
-            extended = np.concatenate([points[n - pad - 1 :], points, points[: pad + 1]])
-        else:
-            extended = points[np.arange(-pad - 1, n + pad + 1) % n]
-        return _banded_particular(extended, (pad + 1) // _TAPS, tangents)
+        return _periodic_tangents(points, tangents)
+    return _open_tangents(points, start_tangent, end_tangent, tangents)
 
+
+def _periodic_tangents(points: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+    """The closed curve's tangents into ``tangents`` (n, dim), for n above the dense size."""
+    n = len(points)
+    # The periodic solution is the bi-infinite one for the periodically repeated
+    # right-hand side; 63 samples of padding put the padding's own ends past reach
+    # (and key 0 at index 64, the start of a block).
+    pad = 2 * _TAPS - 1
+    if n > pad:
+        # NB: slices, not a modular index array: a third of the time at 10⁵ keys.
+        extended = np.concatenate([points[n - pad - 1 :], points, points[: pad + 1]])
+    else:
+        extended = points[np.arange(-pad - 1, n + pad + 1) % n]
+    return _banded_particular(extended, (pad + 1) // _TAPS, tangents)
+
+
+def _open_tangents(points: np.ndarray, start_tangent: np.ndarray | None,
+                   end_tangent: np.ndarray | None, tangents: np.ndarray) -> np.ndarray:
+    """The open curve's tangents into ``tangents`` (n, dim), for n above the dense size."""
+    n = len(points)
     # A particular solution of the interior rows (any values at the two end rows), then
     # the two homogeneous solutions that decay from either end, mixed so that the first and
     # last rows hold too.
