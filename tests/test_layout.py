@@ -1,0 +1,330 @@
+"""The layout to live in (issue 18, part 5), checked on the source itself.
+
+- No import circle among the modules of ``splines`` and ``viewer``, counting every import:
+  top level, inside functions and under ``TYPE_CHECKING`` (a package importing its own
+  children, or a child its package, is no edge back). Found with Tarjan's strongly
+  connected components over sorted modules and edges, so the verdict is the same for
+  every ``PYTHONHASHSEED``, and every circle is reported at once.
+- ``import viewer.scene`` and ``import viewer.layers`` load no OpenGL (a fresh interpreter
+  proves it), while ``viewer.render`` and the other public names still resolve.
+- Kinds are described in ``splines/registry.py``: no other module compares a kind with a
+  string literal (``kind == "bezier"``); they read the registry (``kind_info(k).handles``).
+- No function body over 60 lines (its docstring not counted) and no class over 400 lines,
+  except the ones named in :data:`LONG`, each with the reason it is still long.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from splines.registry import KIND_NAMES, REGISTRY
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("splines", "viewer")
+MAX_FUNCTION_LINES = 60
+MAX_CLASS_LINES = 400
+
+#: Functions and classes over the limits today, with their length when last measured. An
+#: entry may only shrink: the test fails when one grows, and when one fits and can go.
+LONG: dict[str, int] = {
+    # the Editor's session/controller split waits for the document helper's facade (h18)
+    "viewer/app/editor/facade.py::Editor": 1077,
+    # owned by others at the time of writing (issue 17/18 helpers): split there
+    "viewer/app/imgui_panel.py::Panel": 436,
+    "viewer/gl/renderer.py::Renderer": 424,
+    "viewer/gl/renderer.py::Renderer._draw_curves": 67,
+    "viewer/app/window.py::Window._install_callbacks": 90,
+    "viewer/layers.py::_check_representable": 88,
+    "splines/fitting.py::_fit_linear": 70,
+    # argument declarations: one statement per option
+    "viewer/app/cli.py::build_parser": 66,
+    "viewer/app/commands_digitize.py::add_parsers": 106,
+}
+
+
+def _sources() -> dict[str, Path]:
+    found = {}
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            parts = list(path.relative_to(ROOT).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts.pop()
+            found[".".join(parts)] = path
+    return found
+
+
+def _imported(name: str, path: Path) -> set[str]:
+    """Every module a file imports, anywhere in it (functions and TYPE_CHECKING included)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - node.level + 1] + ([base] if base else []))
+            found.add(base)
+            found.update(f"{base}.{alias.name}" for alias in node.names)
+    return found
+
+
+def import_graph() -> dict[str, list[str]]:
+    """Module → the modules of ``splines``/``viewer`` it imports (sorted), no package edges."""
+    sources = _sources()
+    graph = {}
+    for name, path in sources.items():
+        graph[name] = sorted(
+            target for target in _imported(name, path)
+            if target in sources and target != name
+            and not name.startswith(target + ".") and not target.startswith(name + ".")
+        )
+    return graph
+
+
+def import_circles(graph: dict[str, list[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module, each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    circles = []
+
+    def visit(module: str) -> None:  # Tarjan; the graph is a few hundred modules deep at most
+        index[module] = low[module] = len(index)
+        stack.append(module)
+        on_stack.add(module)
+        for target in graph[module]:
+            if target not in index:
+                visit(target)
+                low[module] = min(low[module], low[target])
+            elif target in on_stack:
+                low[module] = min(low[module], index[target])
+        if low[module] == index[module]:
+            component = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                component.append(top)
+                if top == module:
+                    break
+            if len(component) > 1:
+                circles.append(sorted(component))
+
+    for module in sorted(graph):
+        if module not in index:
+            visit(module)
+    return sorted(circles)
+
+
+def _describe(circle: list[str], graph: dict[str, list[str]]) -> str:
+    edges = [f"{a} -> {b}" for a in circle for b in graph[a] if b in circle]
+    return "; ".join(edges)
+
+
+def test_no_import_circle_counting_function_level_imports() -> None:
+    graph = import_graph()
+    circles = import_circles(graph)
+    assert not circles, "\n".join(_describe(circle, graph) for circle in circles)
+
+
+def test_the_circle_finder_finds_a_circle_through_a_function_level_import() -> None:
+    graph = {"a": ["b"], "b": ["c"], "c": ["a"], "d": ["a"], "e": []}
+    assert import_circles(graph) == [["a", "b", "c"]]
+    path = ROOT / "viewer" / "app" / "editor" / "facade.py"
+    assert "viewer.scene.opening" in _imported("viewer.app.editor.facade", path)
+
+
+def test_circle_verdict_does_not_depend_on_the_hash_seed() -> None:
+    code = ("import sys; sys.path.insert(0, 'tests'); import test_layout as t; "
+            "print(t.import_circles(t.import_graph()), sorted(t.import_graph().items()))")
+    outputs = {
+        subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       check=True, env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout
+        for seed in ("0", "1", "12345")
+    }
+    assert len(outputs) == 1
+
+
+@pytest.mark.parametrize("module", ["viewer.scene", "viewer.layers", "viewer.scene.opening",
+                                    "viewer.export.svg"])
+def test_importing_the_data_modules_loads_no_opengl(module: str) -> None:
+    code = (f"import sys, {module}; "
+            "gl = sorted(m for m in sys.modules if m.split('.')[0] in ('moderngl', 'glfw', "
+            "'OpenGL', 'imgui') or m.startswith(('viewer.gl', 'viewer.app'))); print(gl)")
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                            text=True, check=True)
+    assert result.stdout.strip() == "[]", result.stdout
+
+
+def test_public_names_of_viewer_still_resolve_lazily() -> None:
+    code = ("import sys, viewer; before = 'moderngl' in sys.modules; "
+            "names = [viewer.render, viewer.Renderer, viewer.GLUnavailableError, viewer.animate, "
+            "viewer.basis_plot, viewer.compare_image, viewer.scene_to_svg, viewer.write_svg]; "
+            "from viewer import render; "
+            "print(before, 'moderngl' in sys.modules, render is viewer.render, "
+            "set(viewer.__all__) <= set(dir(viewer)))")
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                            text=True, check=True)
+    assert result.stdout.split() == ["False", "True", "True", "True"]
+    with pytest.raises(AttributeError, match="no attribute 'rendr'"):
+        import viewer
+
+        viewer.rendr  # noqa: B018
+
+
+def kind_comparisons_in(source: str) -> list[str]:
+    """``line: source`` of every comparison of a kind with a string literal in ``source``.
+    ``"natural"`` is also an end condition: it counts only when compared with something
+    named like a kind."""
+    kinds = set(KIND_NAMES)
+    ends = {end for info in REGISTRY.values() for end in info.ends}
+    containers = ast.Tuple | ast.List | ast.Set
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.Compare):
+            continue
+        operands = [node.left, *node.comparators]
+        literals = [value.value for operand in operands
+                    for value in (operand.elts if isinstance(operand, containers) else [operand])
+                    if isinstance(value, ast.Constant) and value.value in kinds]
+        others = " ".join(ast.unparse(operand) for operand in operands
+                          if not isinstance(operand, ast.Constant | containers))
+        if any(name not in ends or "kind" in others for name in literals):
+            found.append(f"{node.lineno}: {ast.unparse(node)}")
+    return found
+
+
+def test_no_kind_is_compared_with_a_string_outside_the_registry() -> None:
+    found = [f"{path.relative_to(ROOT)}:{line}" for path in _sources().values()
+             if path != ROOT / "splines" / "registry.py"
+             for line in kind_comparisons_in(path.read_text())]
+    assert not found, "read splines.registry instead:\n" + "\n".join(found)
+
+
+def test_kind_comparison_finder_sees_them() -> None:
+    source = ('a = spec.kind == "bezier"\nb = kind in ("natural", "x")\n'
+              'c = ends == "natural"\nd = spec.kind == other\ne = "b-spline" != k\n')
+    assert [line.split(":")[0] for line in kind_comparisons_in(source)] == ["1", "2", "5"]
+
+
+def _long_definitions() -> dict[str, int]:
+    found = {}
+    for path in _sources().values():
+        tree = ast.parse(path.read_text())
+        where = str(path.relative_to(ROOT))
+
+        def walk(node: ast.AST, prefix: str, where: str = where) -> None:
+            for child in ast.iter_child_nodes(node):
+                if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
+                    body = child.body
+                    if body and isinstance(body[0], ast.Expr) and isinstance(
+                            getattr(body[0], "value", None), ast.Constant):
+                        body = body[1:]  # the docstring
+                    length = child.end_lineno - body[0].lineno + 1 if body else 0
+                    if length > MAX_FUNCTION_LINES:
+                        found[f"{where}::{prefix}{child.name}"] = length
+                    walk(child, f"{prefix}{child.name}.")
+                elif isinstance(child, ast.ClassDef):
+                    length = child.end_lineno - child.lineno + 1
+                    if length > MAX_CLASS_LINES:
+                        found[f"{where}::{prefix}{child.name}"] = length
+                    walk(child, f"{prefix}{child.name}.")
+                else:
+                    walk(child, prefix)
+
+        walk(tree, "")
+    return found
+
+
+def test_no_function_over_60_lines_and_no_class_over_400() -> None:
+    found = _long_definitions()
+    new = {name: length for name, length in found.items() if name not in LONG}
+    grown = {name: (LONG[name], length) for name, length in found.items()
+             if name in LONG and length > LONG[name]}
+    fits = sorted(set(LONG) - set(found))
+    assert not new, f"split these (or say why in LONG): {new}"
+    assert not grown, f"longer than when listed (was, now): {grown}"
+    assert not fits, f"these fit now: take them off LONG: {fits}"
+
+
+# -- primitives reach the SVG backend through one table ------------------------------------
+
+
+def test_a_new_primitive_is_one_entry_in_the_svg_table() -> None:
+    from dataclasses import dataclass
+
+    import numpy as np
+
+    from viewer.export.svg import SVG_DRAWERS, SvgTarget, svg_primitive
+    from viewer.layers import Discs
+
+    @dataclass
+    class Cross:  # a primitive the exporter has never heard of
+        at: tuple[float, float]
+
+    target = SvgTarget(None, None, (100, 50))
+    with pytest.raises(TypeError, match="unknown type Cross"):
+        svg_primitive(Cross((1.0, 2.0)), target)
+    SVG_DRAWERS[Cross] = lambda cross, where: f'<path d="M{cross.at[0]:g},{cross.at[1]:g}"/>'
+    try:
+        assert svg_primitive(Cross((1.0, 2.0)), target) == '<path d="M1,2"/>'
+    finally:
+        del SVG_DRAWERS[Cross]
+
+    class BigDiscs(Discs):  # a subclass is drawn by its base's entry
+        pass
+
+    # window pixels (y up) → SVG pixels (y down): y = 50 − 20
+    text = svg_primitive(BigDiscs(np.array([[10.0, 20.0]]), (0, 0, 0, 1), 4.0), target)
+    assert '<circle cx="10.000" cy="30.000" r="2"/>' in text
+
+
+# -- one way to read a file and word its errors --------------------------------------------
+
+
+@pytest.mark.parametrize("name, argv", [
+    ("scene.json", ["check"]),
+    ("points.csv", ["check"]),
+    ("drawing.svg", ["import"]),
+    ("picture.png", ["trace"]),
+])
+def test_every_reader_keeps_the_limits_hint(name: str, argv: list[str], tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str],
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    from viewer.app.cli import main
+
+    path = tmp_path / name
+    path.write_bytes(b"x" * 100)
+    monkeypatch.setenv("SPLINEVIEW_MAX_FILE_BYTES", "10")
+    command = [*argv, str(path)] + (["-o", str(tmp_path / "out.json")] if argv[0] != "check"
+                                    else [])
+    assert main(command) == 2
+    err = capsys.readouterr().err
+    assert err == (f"splineview: error: {path}: file of 100 bytes is over the limit of 10; "
+                   "raise the limit with SPLINEVIEW_MAX_FILE_BYTES=N\n")
+
+
+def test_the_window_and_its_open_word_errors_as_the_command_line(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from viewer.app.editor import Editor
+    from viewer.app.window import main
+    from viewer.scene import Scene
+
+    path = tmp_path / "scene.json"
+    path.write_bytes(b"x" * 100)
+    monkeypatch.setenv("SPLINEVIEW_MAX_FILE_BYTES", "10")
+    hint = "raise the limit with SPLINEVIEW_MAX_FILE_BYTES=N"
+    assert main([str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"splineview: {path}: file of 100 bytes is over the limit of 10; {hint}\n")
+    editor = Editor(Scene.demo())
+    assert not editor.open(path)
+    assert editor.status == f"NOT opened: {path}: file of 100 bytes is over the limit of 10; {hint}"
