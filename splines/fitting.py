@@ -1022,14 +1022,7 @@ def _fit_linear(
 ) -> Curve:
     """Least squares on chosen keys; the key count of each stretch between corners is
     searched (grown by the error, then bisected) until the fewest that fit are found."""
-    n = len(pts)
-    if closed:
-        shift = int(corners[0]) if len(corners) else 0
-        d = np.roll(pts, -shift, axis=0)
-        corners = (corners - shift) % n
-        d = np.vstack([d, d[:1]])  # sample n is sample 0 again: the seam
-    else:
-        d = pts
+    d, corners = _from_the_seam(pts, corners, closed)
     s = _arc_lengths(d)
     last = len(d) - 1
     mandatory = np.unique(np.concatenate([[0], corners, [last]])).astype(np.intp)
@@ -1073,25 +1066,47 @@ def _fit_linear(
             failing_at = np.where(~ok, np.maximum(failing_at, counts), failing_at)
             continue
         failing_at = np.where(~ok, np.maximum(failing_at, counts), failing_at)
-        grown = np.ceil(counts * 1.05 * np.maximum(stretch_error / tolerance, 1.0) ** 0.25)
-        grown = np.maximum(grown.astype(np.intp), counts + 1)
-        known = passing_at >= 0
-        bisected = (failing_at + np.where(known, passing_at, 0)) // 2
-        settled = known & (passing_at - failing_at <= 1)
-        proposal = np.where(settled, passing_at, np.where(known, bisected, grown))
-        proposal = np.where(ok | settled, proposal, np.maximum(proposal, failing_at + 1))
-        proposal = np.clip(proposal, 1, room)
-        if closed and proposal.sum() < 3:
-            proposal = counts
+        proposal = _next_counts(counts, failing_at, passing_at, stretch_error / tolerance, ok,
+                                room, closed)
         state = (tuple(proposal), tuple(corner_reach))
         if state in tried:
-            proposal = np.where(known, passing_at, proposal).clip(1, room)
+            proposal = np.where(passing_at >= 0, passing_at, proposal).clip(1, room)
             if (tuple(proposal), tuple(corner_reach)) in tried:
                 break
         counts = proposal
     curve, error = (best_fit[1], best_fit[2]) if best_fit is not None else best_any
     curve.fit_deviation = error
     return curve
+
+
+def _from_the_seam(pts: np.ndarray, corners: np.ndarray, closed: bool
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The samples to fit and their corners: a closed curve's start at its first corner
+    (the seam), with sample n repeating sample 0; an open curve's as they are."""
+    if not closed:
+        return pts, corners
+    n = len(pts)
+    shift = int(corners[0]) if len(corners) else 0
+    d = np.roll(pts, -shift, axis=0)
+    return np.vstack([d, d[:1]]), (corners - shift) % n
+
+
+def _next_counts(counts: np.ndarray, failing_at: np.ndarray, passing_at: np.ndarray,
+                 relative_error: np.ndarray, ok: np.ndarray, room: np.ndarray, closed: bool
+                 ) -> np.ndarray:
+    """The next key count of each stretch: grown by its error until a count fits, then
+    bisected between the most known to fail and the fewest known to fit (-1: none yet)."""
+    grown = np.ceil(counts * 1.05 * np.maximum(relative_error, 1.0) ** 0.25)
+    grown = np.maximum(grown.astype(np.intp), counts + 1)
+    known = passing_at >= 0
+    bisected = (failing_at + np.where(known, passing_at, 0)) // 2
+    settled = known & (passing_at - failing_at <= 1)
+    proposal = np.where(settled, passing_at, np.where(known, bisected, grown))
+    proposal = np.where(ok | settled, proposal, np.maximum(proposal, failing_at + 1))
+    proposal = np.clip(proposal, 1, room)
+    if closed and proposal.sum() < 3:
+        proposal = counts
+    return proposal
 
 
 def _worst_next_to_corner(s, errors, mandatory, ok, corners, corner_reach) -> np.ndarray:

@@ -34,13 +34,12 @@ MAX_CLASS_LINES = 400
 LONG: dict[str, int] = {
     # the Editor's session/controller split waits for the document helper's facade (h18)
     "viewer/app/editor/facade.py::Editor": 1077,
-    # owned by others at the time of writing (issue 17/18 helpers): split there
+    # owned by others at the time of writing (window, document and layer helpers)
     "viewer/app/imgui_panel.py::Panel": 436,
     "viewer/gl/renderer.py::Renderer": 424,
     "viewer/gl/renderer.py::Renderer._draw_curves": 67,
     "viewer/app/window.py::Window._install_callbacks": 90,
     "viewer/layers.py::_check_representable": 88,
-    "splines/fitting.py::_fit_linear": 70,
     # argument declarations: one statement per option
     "viewer/app/cli.py::build_parser": 66,
     "viewer/app/commands_digitize.py::add_parsers": 106,
