@@ -48,8 +48,8 @@ def load_scene(path: str | None, kind: str | None = None, closed: bool = False) 
 
     Examples
     --------
-    >>> load_scene(None).size
-    (800, 600)
+    >>> load_scene(None).camera.mode
+    '2d'
     """
     if path is None:
         if kind is not None or closed:
