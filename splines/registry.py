@@ -37,6 +37,7 @@ from .kinds import (
 )
 
 __all__ = [
+    "BEZIER_KIND",
     "GPU_PATHS",
     "KINDS",
     "KIND_NAMES",
@@ -181,6 +182,10 @@ REGISTRY: dict[str, KindInfo] = {
 
 #: Kind names (as in scene files and on the command line) → classes.
 KINDS: dict[str, type[Curve]] = {name: info.cls for name, info in REGISTRY.items()}
+
+#: The kind whose keys are cubic Bezier control points: the form every kind converts to
+#: exactly (``to_bezier``), and the one a patch set of a surface is written in.
+BEZIER_KIND = "bezier"
 
 #: Kind names in registry order.
 KIND_NAMES: tuple[str, ...] = tuple(REGISTRY)

@@ -123,7 +123,7 @@ def bezier_operator(kind: str, count: int, closed: bool = False, **params) -> np
             f"kind: {kind!r} cannot be a surface direction (its geometry does not come from "
             f"its keys); surfaces take {', '.join(surface_kinds())}"
         )
-    if kind == "catmull-rom" and float(params.get("alpha", 0.0)) != 0.0:
+    if info.takes("alpha") and float(params.get("alpha", 0.0)) != 0.0:
         raise ValueError(
             "alpha: surfaces take uniform Catmull-Rom (alpha = 0) only: a non-uniform knot "
             "spacing is each curve's own, and a tensor product needs one per direction"

@@ -87,3 +87,10 @@ def test_kinds_table_and_unknown_kind() -> None:
     assert sp.KINDS is KINDS and sp.basis_for_kind is basis_for_kind
     with pytest.raises(ValueError, match=r"^kind: unknown kind 'nurbs', expected one of natural, "):
         basis_for_kind("nurbs")
+
+
+def test_the_bezier_kind_is_the_one_with_handles() -> None:
+    from splines.registry import BEZIER_KIND
+
+    assert [name for name, info in REGISTRY.items() if info.handles] == [BEZIER_KIND]
+    assert kind_info(BEZIER_KIND).cls is sp.BezierSpline

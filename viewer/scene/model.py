@@ -48,7 +48,7 @@ import viewer.scene.schema as _schema
 
 # NB: only the registry (a table, no math runs on import); the curves themselves are
 # built lazily by CurveSpec.to_curve.
-from splines.registry import REGISTRY
+from splines.registry import BEZIER_KIND, REGISTRY
 
 from .schema import (  # the file format's names, part of the model's API too
     ANIMATION_SHAPES,
@@ -1513,7 +1513,7 @@ def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
         if "source" in given:
             source = {k: _plain(v) for k, v in _schema.given(given["source"]).items()}
             given["source"] = source
-        if "patches" in given and given.get("kind", "bezier") != "bezier":
+        if "patches" in given and given.get("kind", BEZIER_KIND) != BEZIER_KIND:
             raise Problem(f"{where}.kind", "a patch set is bicubic Bezier: kind \"bezier\"")
         if "net" in given:
             columns = len(given["net"][0])
