@@ -24,22 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 GL_MODULES = ("moderngl", "glfw", "viewer.gl", "viewer.app")
 
-# Import circles that exist on main today, named so that the issue-18 work (which removes
-# them) can strike each one off: every entry is the set of modules of one circle. The test
-# fails on any circle not covered here, and on an entry that no longer occurs (remove it).
-KNOWN_CIRCLES: dict[str, frozenset[str]] = {
-    # KINDS, for an error message, reached back from the basis module
-    "splines kinds": frozenset({"splines.analysis", "splines.basis", "splines.curve",
-                                "splines.kinds"}),
-    # load_scene lives in the CLI, which imports the window; overlays and panel take the
-    # whole Editor
-    "app cli, window and editor": frozenset({
-        "viewer.app.cli", "viewer.app.commands_digitize", "viewer.app.editor.facade",
-        "viewer.app.editor.overlays", "viewer.app.editor.panel", "viewer.app.imgui_panel",
-        "viewer.app.window"}),
-    # private names shared both ways
-    "scene model and schema": frozenset({"viewer.scene.model", "viewer.scene.schema"}),
-}
+# Import circles tolerated for now, each named, as the set of its modules: none since issue
+# 18 removed the four there were. The test fails on any circle not covered here, and on an
+# entry that no longer occurs (remove it).
+KNOWN_CIRCLES: dict[str, frozenset[str]] = {}
 
 
 def _module_name(path: Path) -> str:

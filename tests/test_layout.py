@@ -43,6 +43,9 @@ LONG: dict[str, str] = {
     "viewer/app/window.py::Window._install_callbacks": "90 lines; the window helper's",
     "viewer/layers.py::_check_representable": "88 lines; the layer helpers'",
     "splines/surface.py::Surface": "445 lines; the surface helper's, landed on 2026-12-18",
+    "viewer/app/window.py::Window": "542 lines; the window helper's, landed on 2026-12-18",
+    "viewer/app/window.py::Window.__init__": "66 lines; the window helper's",
+    "viewer/export/gltf.py::write_gltf": "70 lines; the animation helper's, landed 2026-12-18",
     "viewer/app/cli.py::build_parser": "66 lines of option declarations, one per option",
     "viewer/app/commands_digitize.py::add_parsers": "106 lines of option declarations",
 }

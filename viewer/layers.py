@@ -583,7 +583,7 @@ def _check_parameters(curves: Sequence[Any], numbers: Sequence[int],
     """Refuse tension, bias or continuity so large that the tangents they make (a bound:
     the largest factor times the curve's extent) leave float32, or float64 itself."""
     for index, curve in enumerate(curves):
-        if curve.kind not in ("cardinal", "kochanek-bartels"):
+        if not REGISTRY[curve.kind].takes("tension"):  # cardinal and Kochanek-Bartels
             continue
         values = {name: np.abs(np.asarray(getattr(curve, attribute, 0.0), dtype=np.float64))
                   for name, attribute in _TANGENT_PARAMETERS.items()}

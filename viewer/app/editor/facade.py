@@ -600,7 +600,8 @@ class Editor:
         if not spec.closed:
             ends.append((0, -1))
         selected = self.selection
-        if selected is not None and selected.curve == index and spec.kind != "bezier":
+        if selected is not None and selected.curve == index and not kind_info(
+                spec.kind).handles:
             ends.append((selected.key, selected.key))
         keys = np.array([key for key, _ in ends])
         pixels, clip_w = self.view.project(spec.points[keys])
@@ -658,7 +659,7 @@ class Editor:
                 self.selection = None
             self.status = f"curve {index}: {kind}"
             if len(new.points) != count:     # Bezier: 3 control points a segment
-                noun = "control points" if kind == "bezier" else "keys"
+                noun = "control points" if kind_info(kind).handles else "keys"
                 self.status += (f" ({count} keys -> {len(new.points)} {noun}, same shape; "
                                 "ctrl+z undoes)")
             return True

@@ -68,7 +68,8 @@ class OverlayState:
 
     ``mvp`` is scene → clip space (4, 4) for a framebuffer of ``framebuffer_size``
     pixels; ``picker`` gives the tangent handles; ``marker`` is (position, tangent,
-    normal) or None; ``pixels_per_unit`` turns the marker's size (``scene.animation.size``) into pixels.
+    normal) or None; ``pixels_per_unit`` turns the marker's size
+    (``scene.animation.size``) into pixels.
     """
 
     scene: Scene
