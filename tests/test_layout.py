@@ -1,10 +1,7 @@
 """The layout to live in (issue 18, part 5), checked on the source itself.
 
-- No import circle among the modules of ``splines`` and ``viewer``, counting every import:
-  top level, inside functions and under ``TYPE_CHECKING`` (a package importing its own
-  children, or a child its package, is no edge back). Found with Tarjan's strongly
-  connected components over sorted modules and edges, so the verdict is the same for
-  every ``PYTHONHASHSEED``, and every circle is reported at once.
+- No import circle, counting function-level imports: ``tests/test_architecture.py``
+  (one circle finder, deterministic under every ``PYTHONHASHSEED``).
 - ``import viewer.scene`` and ``import viewer.layers`` load no OpenGL (a fresh interpreter
   proves it), while ``viewer.render`` and the other public names still resolve.
 - Kinds are described in ``splines/registry.py``: no other module compares a kind with a
@@ -60,100 +57,6 @@ def _sources() -> dict[str, Path]:
                 parts.pop()
             found[".".join(parts)] = path
     return found
-
-
-def _imported(name: str, path: Path) -> set[str]:
-    """Every module a file imports, anywhere in it (functions and TYPE_CHECKING included)."""
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            found.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                parts = package.split(".")
-                base = ".".join(parts[: len(parts) - node.level + 1] + ([base] if base else []))
-            found.add(base)
-            found.update(f"{base}.{alias.name}" for alias in node.names)
-    return found
-
-
-def import_graph() -> dict[str, list[str]]:
-    """Module → the modules of ``splines``/``viewer`` it imports (sorted), no package edges."""
-    sources = _sources()
-    graph = {}
-    for name, path in sources.items():
-        graph[name] = sorted(
-            target for target in _imported(name, path)
-            if target in sources and target != name
-            and not name.startswith(target + ".") and not target.startswith(name + ".")
-        )
-    return graph
-
-
-def import_circles(graph: dict[str, list[str]]) -> list[list[str]]:
-    """The strongly connected components of more than one module, each sorted."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    circles = []
-
-    def visit(module: str) -> None:  # Tarjan; the graph is a few hundred modules deep at most
-        index[module] = low[module] = len(index)
-        stack.append(module)
-        on_stack.add(module)
-        for target in graph[module]:
-            if target not in index:
-                visit(target)
-                low[module] = min(low[module], low[target])
-            elif target in on_stack:
-                low[module] = min(low[module], index[target])
-        if low[module] == index[module]:
-            component = []
-            while True:
-                top = stack.pop()
-                on_stack.discard(top)
-                component.append(top)
-                if top == module:
-                    break
-            if len(component) > 1:
-                circles.append(sorted(component))
-
-    for module in sorted(graph):
-        if module not in index:
-            visit(module)
-    return sorted(circles)
-
-
-def _describe(circle: list[str], graph: dict[str, list[str]]) -> str:
-    edges = [f"{a} -> {b}" for a in circle for b in graph[a] if b in circle]
-    return "; ".join(edges)
-
-
-def test_no_import_circle_counting_function_level_imports() -> None:
-    graph = import_graph()
-    circles = import_circles(graph)
-    assert not circles, "\n".join(_describe(circle, graph) for circle in circles)
-
-
-def test_the_circle_finder_finds_a_circle_through_a_function_level_import() -> None:
-    graph = {"a": ["b"], "b": ["c"], "c": ["a"], "d": ["a"], "e": []}
-    assert import_circles(graph) == [["a", "b", "c"]]
-    path = ROOT / "viewer" / "app" / "editor" / "facade.py"
-    assert "viewer.scene.opening" in _imported("viewer.app.editor.facade", path)
-
-
-def test_circle_verdict_does_not_depend_on_the_hash_seed() -> None:
-    code = ("import sys; sys.path.insert(0, 'tests'); import test_layout as t; "
-            "print(t.import_circles(t.import_graph()), sorted(t.import_graph().items()))")
-    outputs = {
-        subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
-                       check=True, env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout
-        for seed in ("0", "1", "12345")
-    }
-    assert len(outputs) == 1
 
 
 @pytest.mark.parametrize("module", ["viewer.scene", "viewer.layers", "viewer.scene.opening",
