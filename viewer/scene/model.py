@@ -463,7 +463,8 @@ class CurveSpec:
 #: Fields of a surface object in files, in :class:`SurfaceSpec`'s order.
 SURFACE_FIELDS = (
     "kind", "net", "patches", "closed", "weights", "tension", "bias", "continuity", "ends",
-    "color", "name", "shading", "min_continuity", "source",
+    "color", "name", "shading", "min_continuity", "source", "show_net", "isocurves",
+    "curvature_range",
 )  # fmt: skip
 #: The kind parameters a surface may carry (each goes to the direction(s) whose kind takes it).
 _SURFACE_PARAMETERS = ("tension", "bias", "continuity", "ends")
@@ -483,6 +484,11 @@ class SurfaceSpec:
       "loft", "curves": [i, ...], ...}`` (revolve: ``axis``, ``angle``; extrude:
       ``vector``; sweep: the profile then the path, ``twist``; loft: ``kind``,
       ``closed``), rebuilt from those curves whenever it is asked for.
+
+    How it is drawn: ``color``, ``shading``, ``show_net`` (its control net as an overlay),
+    ``isocurves`` ``(nu, nv)`` (isoparametric lines per patch; 0 none) and
+    ``curvature_range`` ``(low, high)`` of the curvature modes' colour map (None:
+    automatic, :func:`viewer.layers.surface_style`).
 
     :meth:`bezier_patches` gives every form as the GPU's input, :meth:`to_surfaces` as
     :class:`splines.Surface` objects.
@@ -510,11 +516,17 @@ class SurfaceSpec:
     shading: str = "lit"
     min_continuity: str | None = None
     source: dict[str, Any] | None = None
+    show_net: bool = False
+    isocurves: tuple[int, int] = (0, 0)
+    curvature_range: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.kind, str):
             self.kind = tuple(self.kind)
         self.closed = tuple(bool(c) for c in self.closed)
+        self.isocurves = tuple(self.isocurves)
+        if self.curvature_range is not None:
+            self.curvature_range = tuple(self.curvature_range)
         for name in ("net", "patches", "weights"):
             value = getattr(self, name)
             if value is not None:
@@ -1527,6 +1539,11 @@ def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
             _color(given["color"], f"{where}.color")
         if "weights" in given:
             _weight_shape(given, where)
+        if given.get("curvature_range") is not None:
+            low, high = given["curvature_range"]
+            if not low < high:
+                raise _Problem(f"{where}.curvature_range", f"expected [low, high] with low < "
+                               f"high, got [{float(low)!r}, {float(high)!r}]")
         kind = given.pop("kind", "bezier")
         spec = SurfaceSpec(kind, **{k: v for k, v in given.items() if v is not None})
         try:

@@ -296,6 +296,9 @@ SHADINGS = ("lit", "zebra", "isophotes", "gaussian", "mean", "normals")
 SURFACE_OPS = ("revolve", "extrude", "sweep", "loft")
 
 _SurfaceKind = _choice(SURFACE_KINDS, "surface kind")
+#: Isoparametric lines per patch along u or v (``viewer.layers.SurfaceStyle.isocurves``).
+MAX_ISOCURVES = 64
+_IsocurveCount = Annotated[int, Meta(ge=0, le=MAX_ISOCURVES)]
 _Positive = _number(gt=0.0)
 _NetRow = Annotated[list[Vector3], Meta(min_length=1, extra={"items": "points"})]
 _PatchRow = Annotated[list[Vector3], Meta(min_length=4, max_length=4,
@@ -338,6 +341,10 @@ class SurfaceFile(Struct, forbid_unknown_fields=True, kw_only=True):
     shading: Maybe[_choice(SHADINGS, "shading")] = UNSET
     min_continuity: Maybe[_choice(CONTINUITY_ORDERS, "continuity order") | None] = UNSET
     source: Maybe[SurfaceSourceFile] = UNSET
+    show_net: Maybe[bool] = UNSET
+    isocurves: Maybe[tuple[_IsocurveCount, _IsocurveCount]] = UNSET
+    # NB: null (or absent) is "automatic": the 1st to 99th percentile over the surface.
+    curvature_range: Maybe[tuple[Finite, Finite] | None] = UNSET
 
 
 # Struct names as JSON Schema shows them ($defs), and the words for "expected ... (a JSON
