@@ -42,6 +42,7 @@ from .surface import (
     bezier_operator,
     bezier_patch_points,
     patch_set_seams,
+    seam_curves,
     surface_kinds,
 )
 from .surgery import (
@@ -77,6 +78,7 @@ __all__ = [
     "patch_set_seams",
     "read_bpt",
     "revolve",
+    "seam_curves",
     "surface_kinds",
     "surface_mesh",
     "sweep",

@@ -44,6 +44,7 @@ __all__ = [
     "bezier_operator",
     "bezier_patch_points",
     "patch_set_seams",
+    "seam_curves",
 ]
 
 #: Bernstein weights of the cubic Bezier basis in power form: ``U · M_B``.
@@ -1046,3 +1047,65 @@ def patch_set_seams(surfaces: list[Surface], tolerance: float | None = None) -> 
                 result = _compare_sides(one[0], one[1], scale, None)[0]
                 seams.append(Seam("set", 0, ((a[0], a[1], a[2]), (b[0], b[1], b[2])), *result))
     return seams
+
+
+def seam_curves(surfaces: list[Surface], seams: list[Seam], count: int = 17) -> np.ndarray:
+    """Points along each seam: where :meth:`Surface.continuity` and :func:`patch_set_seams`
+    found them, for drawing them.
+
+    Parameters
+    ----------
+    surfaces : list of Surface
+        The surfaces the seams were found on (one for :meth:`Surface.continuity`'s seams,
+        the patch set for :func:`patch_set_seams`'s; a mix of both works).
+    seams : list of Seam
+        A net seam (``"u"`` / ``"v"``) belongs to ``surfaces[0]``; a ``"set"`` seam names
+        its surfaces.
+    count : int
+        Points per seam, its ends included.
+
+    Returns
+    -------
+    ``(len(seams), count, 3)`` float64: the edge of the seam's second patch (``patches[1]``
+    for a net seam, the first for a set seam: the two coincide there), evaluated exactly
+    (rational when the surface is).
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> x, y = np.mgrid[0:7, 0:4] / 3.0
+    >>> s = sp.Surface("bezier", np.dstack([x, y, 0 * x]))
+    >>> seam_curves([s], s.continuity(), 3)[0].tolist()
+    [[1.0, 0.0, 0.0], [1.0, 0.5, 0.0], [1.0, 1.0, 0.0]]
+    """
+    if not seams:
+        return np.zeros((0, count, 3))
+    beziers = [s.to_bezier() for s in surfaces]
+    weights = [s.bezier_weights() for s in surfaces]
+    patches = np.empty((len(seams), 4, 4, 3))
+    patch_weights = np.empty((len(seams), 4, 4))
+    sides = []
+    for n, seam in enumerate(seams):
+        if seam.direction == "set":
+            (s, i, j), (s2, i2, j2) = seam.patches
+            patch, other = beziers[s][i, j], beziers[s2][i2, j2]
+            mine = np.stack([patch[0], patch[3], patch[:, 0], patch[:, 3]])
+            theirs = np.stack([other[0], other[3], other[:, 0], other[:, 3]])
+            gap = np.minimum(np.abs(mine[:, None] - theirs[None]).max(axis=(2, 3)),
+                             np.abs(mine[:, None] - theirs[None, :, ::-1]).max(axis=(2, 3)))
+            side = ("u0", "u1", "v0", "v1")[int(np.argmin(gap.min(axis=1)))]
+        else:
+            s, (i, j) = 0, seam.patches[1]
+            side = "u0" if seam.direction == "u" else "v0"
+        patches[n], patch_weights[n] = beziers[s][i, j], weights[s][i, j]
+        sides.append(side)
+    w = np.linspace(0.0, 1.0, count)[None, :]
+    side = np.array(sides)[:, None]
+    su = np.where(side == "u0", 0.0, np.where(side == "u1", 1.0, w))
+    sv = np.where(side == "v0", 0.0, np.where(side == "v1", 1.0, w))
+    bu = monomial(su.reshape(-1)).reshape(len(seams), count, 4) @ _BERNSTEIN
+    bv = monomial(sv.reshape(-1)).reshape(len(seams), count, 4) @ _BERNSTEIN
+    homogeneous = np.concatenate([patches * patch_weights[..., None], patch_weights[..., None]],
+                                 -1)
+    h = np.einsum("sma,sabx,smb->smx", bu, homogeneous, bv)
+    return h[..., :3] / h[..., 3:]

@@ -87,6 +87,7 @@ __all__ = [
     "SurfacePrimitive",
     "surfaces_layer",
     "surface_nets_layer",
+    "surface_seams_layer",
     "colorbar_layer",
 ]
 
@@ -166,6 +167,10 @@ class OverlayStyle:
         "C0": (0.85, 0.10, 0.10, 1.0),
     }
     continuity_diameter = 11.0     # px
+    seam_width = 3.0               # px, a surface seam coloured by its continuity
+    seam_samples = 17              # points along each seam (its ends included)
+    seam_pull = 0.004              # of the distance to the eye a seam is drawn nearer, so
+    #                                the surface it lies on does not hide it
 
 
 @dataclass
@@ -1686,6 +1691,69 @@ def surface_nets_layer(scene: Any, curves: Sequence[Any], view: View, style: Ove
     return layer
 
 
+def seam_order(seam: Any) -> str:
+    """The class of a surface seam (a :class:`splines.Seam`) as its overlay colours it:
+    "G2", "G1" or "G0" (a gap counts as G0).
+
+    Examples
+    --------
+    >>> x, y = np.mgrid[0:7, 0:4] / 3.0
+    >>> [seam_order(s) for s in splines.Surface("bezier", np.dstack([x, y, 0 * x])).continuity()]
+    ['G2']
+    """
+    return ("G0", "G1", "G2")[max(int(seam.geometric), 0)]
+
+
+#: The curve marker colour (``OverlayStyle.continuity_colors``) each seam class takes.
+SEAM_COLOR_OF = {"G2": "C2", "G1": "G1", "G0": "C0"}
+
+
+def _toward_eye(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:
+    """Per point, the vector to the eye (perspective), or the unit vector toward the viewer
+    (orthographic): the homogeneous eye is the mvp's preimage of clip (0, 0, 1, 0)."""
+    eye = np.linalg.solve(np.asarray(mvp, dtype=np.float64), [0.0, 0.0, 1.0, 0.0])
+    if abs(eye[3]) > 1e-12 * np.abs(eye[:3]).max():
+        return eye[:3] / eye[3] - points
+    direction = eye[:3] / np.linalg.norm(eye[:3])
+    if (np.asarray(mvp)[2, :3] @ direction) > 0:   # NB: nearer is lower NDC depth
+        direction = -direction
+    return np.broadcast_to(direction * float(np.ptp(points, axis=0).max() or 1.0), points.shape)
+
+
+def surface_seams_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                        ) -> Layer | None:
+    """Every interior patch seam of every surface (inside a net: :meth:`splines.Surface.
+    continuity`; between the patches of a set: :func:`splines.patch_set_seams`), stroked
+    along the seam in the colour of its class (:func:`seam_order`, :data:`SEAM_COLOR_OF`):
+    G2 as a C2 joint's marker, G1 as a G1 joint's, G0 as a C0 joint's. On with
+    ``overlays.continuity_markers``, like the curves' markers."""
+    specs = _surface_specs(scene)
+    if not specs or not scene.overlays.continuity_markers:
+        return None
+    paths: dict[str, list[np.ndarray]] = {order: [] for order in SEAM_COLOR_OF}
+    for spec in specs:
+        surfaces = spec.to_surfaces(scene)
+        seams = [seam for surface in surfaces for seam in surface.continuity()]
+        if len(surfaces) > 1:
+            seams += splines.patch_set_seams(surfaces)
+        if not seams:
+            continue
+        points = splines.seam_curves(surfaces, seams, style.seam_samples)
+        if view.three_d:
+            flat = points.reshape(-1, 3)
+            points = (flat + style.seam_pull * _toward_eye(flat, view.mvp)).reshape(points.shape)
+        orders = np.array([seam_order(seam) for seam in seams])
+        for order in paths:
+            paths[order].extend(points[orders == order])
+    layer = Layer("surface-seams", depth_test=view.three_d)
+    for order, chosen in paths.items():
+        if chosen:
+            color = style.continuity_colors[SEAM_COLOR_OF[order]]
+            layer.primitives.append(Polylines(chosen, [False] * len(chosen),
+                                              Style(color, style.seam_width)))
+    return layer if layer.primitives else None
+
+
 def colorbar_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                    ) -> Layer | None:
     """The colour bar of the first surface shaded by curvature: :data:`CURVATURE_COLORS`
@@ -1735,6 +1803,7 @@ SCENE_LAYERS: list[LayerFunction] = [
     tangents_layer,
     control_points_layer,
     continuity_markers_layer,
+    surface_seams_layer,
     surface_nets_layer,
     axes_layer,
     legend_layer,
