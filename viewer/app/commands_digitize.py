@@ -376,30 +376,15 @@ def command_import(args: argparse.Namespace) -> int:
 
 def _import_patches(args: argparse.Namespace, output: str) -> int:
     """``splineview import model.bpt``: one patch-set surface and a 3D camera framing it."""
-    import numpy as np
-
-    import splines
-    from viewer.scene import Scene, SurfaceSpec
-    from viewer.scene.model import _framing_camera, read_limited
+    from viewer.scene.bpt_import import scene_from_bpt
 
     if args.arc_tolerance is not None:
         raise ValueError("--arc-tolerance: used by SVG drawings only")
-    source = args.drawing
-    try:
-        text = read_limited(source).decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise ValueError(f"{source}: not a text file ({error.reason})") from None
-    patches = splines.parse_bpt(text, source)
-    size = tuple(args.size) if args.size else (800, 600)
-    spec = SurfaceSpec("bezier", patches=patches, name=Path(source).stem)
-    camera = _framing_camera(patches.reshape(-1, 3), size)
-    # NB: a model's up axis is not in the file; the teapot's is z, so z is up when the model
-    # is flatter along z than along y, else y.
-    extent = np.ptp(patches.reshape(-1, 3), axis=0)
-    camera.up = (0.0, 0.0, 1.0) if extent[2] <= extent[1] else (0.0, 1.0, 0.0)
-    scene = Scene(size=size, camera=camera, surfaces=[spec])
-    scene.validate(source)
+    size = tuple(args.size) if args.size else None
+    scene = scene_from_bpt(args.drawing, size)
     scene.save(output)
+    patches = scene.surfaces[0].patches
+    size = scene.size
     print(f"wrote {output}: 1 surface of {len(patches)} Bezier patches "
           f"({size[0]} × {size[1]})")
     return EXIT_OK

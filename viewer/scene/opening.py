@@ -29,7 +29,8 @@ __all__ = ["error_line", "load_scene"]
 
 
 def load_scene(path: str | None, kind: str | None = None, closed: bool = False) -> Scene:
-    """The scene named on the command line: a scene file, a points file, or the demo.
+    """The scene named on the command line: a scene file, a points file, a ``.bpt`` patch
+    model (:func:`viewer.scene.bpt_import.scene_from_bpt`), or the demo.
 
     Parameters
     ----------
@@ -61,12 +62,20 @@ def load_scene(path: str | None, kind: str | None = None, closed: bool = False) 
         return Scene.from_points(load_points(path), kind=kind or "catmull-rom", source=path,
                                  **extra)
     suffix = Path(path).suffix.lower()
+    if suffix == ".bpt":
+        from .bpt_import import scene_from_bpt
+
+        if kind is not None or closed:
+            raise ValueError(f"{'--kind' if kind is not None else '--closed'} is for points "
+                             f"files (.csv, .tsv, .txt, .npy); {path} is a patch model")
+        return scene_from_bpt(path)
     if suffix == ".svg" and _svg_importer() is not None:
         return _svg_importer().scene_from_svg(path)
     if suffix not in ("", ".json"):
         known = ".json (scene), " + ", ".join(POINTS_SUFFIXES) + " (points)"
         if _svg_importer() is not None:
             known += ", .svg (drawing)"
+        known += ", .bpt (patch model)"
         raise ValueError(f"{path}: unknown file type '{suffix}'; expected {known}")
     if kind is not None or closed:
         option, what = ("--kind", "name their kinds") if kind is not None else (
