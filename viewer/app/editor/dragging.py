@@ -29,7 +29,7 @@ __all__ = ["Drag", "nice_step", "drag_target"]
 class Drag:
     """One drag, from mouse-down to mouse-up."""
 
-    mode: str                    # "key", "handle", "orbit", "pan", "slider"
+    mode: str                    # "key", "handle", "net", "orbit", "pan", "slider"
     start_px: np.ndarray         # framebuffer pixels at mouse-down
     last_px: np.ndarray
     pick: Pick | None = None
@@ -39,6 +39,8 @@ class Drag:
     depth: float = 0.0           # NDC z of the grabbed point
     start_position: np.ndarray | None = None
     parameter: str | None = None
+    net: Any = None              # mode "net": the surface_edit.NetPick grabbed
+    copies: Any = None           # and the mask of its points that move with it
 
 
 def nice_step(value: float) -> float:

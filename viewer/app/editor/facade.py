@@ -37,7 +37,7 @@ from splines.registry import kind_info
 from viewer.scene import KINDS, CurveSpec, Scene
 from viewer.scene.opening import error_line, load_scene
 
-from . import files, keymap, operations, overlays, panel
+from . import files, keymap, operations, overlays, panel, surface_edit
 from .cache import CurveCache
 from .camera_control import CameraController
 from .constants import APPEND_RADIUS, DOUBLE_CLICK_SECONDS, LEFT, MIDDLE, PARAMETER_STEP
@@ -129,6 +129,8 @@ class Editor:
         self.history = History(self._capture, self._apply)
         self.animation = AnimationMarker(self.cache)
         self.selection: Pick | None = None
+        #: The surface net point last grabbed (:mod:`.surface_edit`), for the panel.
+        self.surface_selection: surface_edit.NetPick | None = None
         self.current_curve = 0
         self.hover: Pick | None = None
         self.status = ""
@@ -260,12 +262,14 @@ class Editor:
     def _capture(self) -> Any:
         # NB: the specs themselves, not copies: an edit replaces the spec it changes (a
         # drag first replaces it by a copy, then moves keys in that), so the ones held
-        # here stay as they were; an undo step costs a reference per curve.
+        # here stay as they were; an undo step costs a reference per curve. Surfaces are
+        # copied: a net drag moves points in place (surface_edit).
         return (tuple(self.scene.curves), copy.copy(self.scene.overlays),
-                self.selection, self.current_curve)
+                self.selection, self.current_curve, copy.deepcopy(self.scene.surfaces))
 
     def _apply(self, state: Any) -> None:
-        curves, overlays_, selection, current = state
+        curves, overlays_, selection, current, surfaces = state
+        self.scene.surfaces[:] = copy.deepcopy(surfaces)
         self.scene.curves[:] = curves
         self.scene.overlays = copy.copy(overlays_)
         self.selection, self.current_curve = selection, current
@@ -322,9 +326,12 @@ class Editor:
                           and np.linalg.norm(cursor - last_px) <= self.view.pick_radius_px())
             self._last_down = None if double else (time, cursor)
         pick = self.pick(x, y) if button == LEFT else None
-        # NB: a key or handle under the panel stays draggable: picks come before sliders.
+        # NB: curve keys come before net points, which come before sliders (as keys do).
+        net = (surface_edit.pick_net_point(self.scene, self.view, cursor)
+               if button == LEFT and pick is None else None)
         row = None
-        if button == LEFT and pick is None and not self.show_help and self.panel_sliders:
+        if (button == LEFT and pick is None and net is None and not self.show_help
+                and self.panel_sliders):
             row = panel.slider_at(self.panel(), x, y)
         if row is not None:
             self._drag = Drag("slider", cursor, cursor, snapshot=self.history.snapshot(),
@@ -336,6 +343,9 @@ class Editor:
             return
         if pick is not None:
             self._grab(pick, cursor)
+            return
+        if net is not None:
+            self._grab_net(net, cursor)
             return
         if button == LEFT and mods & DRAG_SKETCH:
             self._drag = Drag("sketch", cursor, cursor)
@@ -380,6 +390,8 @@ class Editor:
                 self._slide(row, x)
         elif drag.mode in ("key", "handle"):
             self._drag_point(drag, cursor, mods)
+        elif drag.mode == "net":
+            self._drag_net_point(drag, cursor, mods)
         elif drag.mode == "sketch":
             if self.stroke is not None and self.stroke.add(cursor):
                 self.view_changed = True
@@ -505,6 +517,31 @@ class Editor:
             self._move_key(drag, position)
         else:
             self._move_handle(drag, position)
+
+    def _grab_net(self, pick: surface_edit.NetPick, cursor: np.ndarray) -> None:
+        """Select a surface's net point and start dragging it (with its copies)."""
+        self.surface_selection = pick
+        position = surface_edit.net_point(self.scene, pick)
+        point_px = self.view.project(position[None])[0][0]
+        self._drag = Drag("net", cursor, cursor, snapshot=self.history.snapshot(),
+                          grab_offset=point_px - cursor, depth=self.view.ndc_depth(position),
+                          start_position=position, net=pick,
+                          copies=surface_edit.net_copies(self.scene, pick))
+
+    def _drag_net_point(self, drag: Drag, cursor: np.ndarray, mods: int) -> None:
+        """A net point follows the cursor by the curve keys' rules (:func:`drag_target`)."""
+        if np.array_equal(cursor, drag.start_px):   # NB: a click is no edit (_drag_point)
+            return
+        try:
+            position = drag_target(self.view, self.scene.camera, drag, cursor, mods, 3)
+        except Refused as why:
+            self.status = str(why)
+            return
+        if surface_edit.move_net_point(self.scene, drag.net, position, drag.copies):
+            self._begin_drag_edit(drag)
+            # NB: what autosave compares (_revision): a surface edit is an edit too.
+            self.cache.revision += 1
+            self.view_changed = True
 
     def _begin_drag_edit(self, drag: Drag) -> None:
         if not drag.committed:
@@ -1068,7 +1105,7 @@ class Editor:
         self.history = History(self._capture, self._apply)
         self.cache.reset()
         self.camera_control._cameras.clear()
-        self.selection = self.hover = None
+        self.selection = self.hover = self.surface_selection = None
         self.current_curve = 0
         self.animation.phase = 0.0
         self._drag, self.stroke = None, None
@@ -1113,7 +1150,7 @@ class Editor:
         for name in (f.name for f in dataclasses.fields(Scene)):
             setattr(self.scene, name, getattr(restored, name))
         self.camera_control._cameras.clear()
-        self.selection = self.hover = None
+        self.selection = self.hover = self.surface_selection = None
         self.current_curve = 0
         self.cache.reset()
         self._recovery_written = True     # it is this session's recovery copy now
