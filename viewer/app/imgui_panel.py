@@ -29,12 +29,13 @@ from pathlib import Path
 from typing import Any
 
 from splines.registry import kind_info
-from viewer.app.editor import CONTINUITY_COLORS, Editor, keymap
+from viewer.app.editor import CONTINUITY_COLORS, Editor, keymap, surface_edit
 from viewer.app.editor.files import scene_files
 from viewer.app.editor.operations import PARAMETER_RANGES, kind_parameters, parameter_value
 from viewer.app.editor.sketch import SKETCH_TOLERANCE_RANGE
 from viewer.app.imgui_backend import imgui
 from viewer.scene import KINDS, Overlays
+from viewer.scene.schema import SHADINGS
 
 __all__ = ["Panel", "PANEL_WIDTH", "PANEL_ORIGIN"]
 
@@ -168,6 +169,7 @@ class Panel:
             self._curves(editor)
             self._curve(editor)
             self._key(editor)
+            self._surface(editor)
             self._overlays(editor)
             self._animation(editor)
             self._sketch(editor)
@@ -321,6 +323,50 @@ class Panel:
                 point[axis] = value
                 editor.move_selected_key(point, gesture)
             self._end_gesture(f"key:{axis}")
+
+    def _surface(self, editor: Editor) -> None:
+        """The active surface (:attr:`Editor.active_surface`): its form, kinds and closed
+        directions, its shading mode, and whether its net is shown (and so draggable)."""
+        index = editor.active_surface
+        if index is None:
+            return
+        if not imgui.collapsing_header("Surface###surface", imgui.TreeNodeFlags_.default_open):
+            self._track("header:surface")
+            return
+        self._track("header:surface")
+        spec = editor.scene.surfaces[index]
+        label = f" {spec.name}" if spec.name else ""
+        if spec.source is not None:
+            curves = ", ".join(str(c) for c in spec.source.get("curves", []))
+            imgui.text(f"surfaces[{index}]{label}: {spec.source['op']} of curves {curves}")
+        elif spec.patches is not None:
+            imgui.text(f"surfaces[{index}]{label}: {len(spec.patches)} Bezier patches")
+        else:
+            rows, cols = spec.net.shape[:2]
+            imgui.text(f"surfaces[{index}]{label}: net {rows} x {cols}")
+        if spec.source is None:
+            kind_u, kind_v = spec.kinds
+            imgui.text(f"kind u: {kind_u}, v: {kind_v}")
+            closed_u, closed_v = ("closed" if c else "open" for c in spec.closed)
+            imgui.text(f"u {closed_u}, v {closed_v}")
+            self._track("surface:form")
+        imgui.set_next_item_width(_ITEM_WIDTH)
+        if imgui.begin_combo("shading", spec.shading):
+            for mode in SHADINGS:
+                if imgui.selectable(mode, mode == spec.shading)[0]:
+                    editor.set_surface_field(index, "shading", mode)
+                self._track(f"shading:{mode}")
+            imgui.end_combo()
+        self._track("shading")
+        if spec.source is None:
+            changed, shown = imgui.checkbox("net (drag its points)", bool(spec.show_net))
+            self._track("surface:net")
+            if changed:
+                editor.set_surface_field(index, "show_net", bool(shown))
+        pick = editor.surface_selection
+        if pick is not None and pick.surface == index:
+            x, y, z = surface_edit.net_point(editor.scene, pick)
+            imgui.text(f"point {list(pick.index)}: ({x:.4g}, {y:.4g}, {z:.4g})")
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):

@@ -518,6 +518,43 @@ class Editor:
         else:
             self._move_handle(drag, position)
 
+    @property
+    def active_surface(self) -> int | None:
+        """The surface the panel shows: the one whose net point was grabbed last, else the
+        first (None without surfaces)."""
+        if not self.scene.surfaces:
+            return None
+        pick = self.surface_selection
+        return pick.surface if pick is not None and pick.surface < len(self.scene.surfaces) else 0
+
+    def set_surface_field(self, index: int, name: str, value: Any) -> bool:
+        """Set ``shading`` or ``show_net`` of ``scene.surfaces[index]`` (one undo step);
+        False when it already has that value or the value is refused (status says why).
+
+        Examples
+        --------
+        >>> from viewer.scene import SurfaceSpec
+        >>> x, y = np.mgrid[0:4, 0:4].astype(float)
+        >>> editor = Editor(Scene(surfaces=[SurfaceSpec(net=np.dstack([x, y, x * y]))]))
+        >>> editor.set_surface_field(0, "shading", "zebra"), editor.scene.surfaces[0].shading
+        (True, 'zebra')
+        """
+        from viewer.scene.schema import SHADINGS
+
+        spec = self.scene.surfaces[index]
+        if name == "shading" and value not in SHADINGS:
+            self.status = f"refused: unknown shading {value!r}"
+            return False
+        if name not in ("shading", "show_net"):
+            raise ValueError(f"{name}: not a surface field the panel sets")
+        if getattr(spec, name) == value:
+            return False
+        self.history.commit(self.history.snapshot())
+        setattr(spec, name, value)
+        self.cache.revision += 1        # NB: what autosave compares (_revision)
+        self.view_changed = True
+        return True
+
     def _grab_net(self, pick: surface_edit.NetPick, cursor: np.ndarray) -> None:
         """Select a surface's net point and start dragging it (with its copies)."""
         self.surface_selection = pick
