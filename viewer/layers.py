@@ -1720,6 +1720,38 @@ def _toward_eye(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:
     return np.broadcast_to(direction * float(np.ptp(points, axis=0).max() or 1.0), points.shape)
 
 
+#: Seams of recent surfaces by their contents (:func:`_seams_of`): finding them takes a
+#: teapot a tenth of a second and Gumbo half of one, too long for every frame.
+_SEAM_MEMO: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+_SEAM_MEMO_SIZE = 16
+
+
+def _seams_of(scene: Any, spec: Any, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(points (S, samples, 3), orders (S,))`` of the seams of one scene surface, kept
+    by a digest of everything they depend on (its Bezier form, net, kinds, closed)."""
+    import hashlib
+
+    patches, weights = spec.bezier_patches(scene)
+    digest = hashlib.blake2b(digest_size=20)
+    for array in (patches, weights, getattr(spec, "net", None)):
+        digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
+    digest.update(repr((spec.kinds, spec.closed, samples, spec._parameters(),
+                        spec.source)).encode())
+    key = digest.digest()
+    found = _SEAM_MEMO.get(key)
+    if found is None:
+        surfaces = spec.to_surfaces(scene)
+        seams = [seam for surface in surfaces for seam in surface.continuity()]
+        if len(surfaces) > 1:
+            seams += splines.patch_set_seams(surfaces)
+        found = (splines.seam_curves(surfaces, seams, samples),
+                 np.array([seam_order(seam) for seam in seams], dtype="<U2"))
+        if len(_SEAM_MEMO) >= _SEAM_MEMO_SIZE:
+            _SEAM_MEMO.pop(next(iter(_SEAM_MEMO)))
+        _SEAM_MEMO[key] = found
+    return found
+
+
 def surface_seams_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                         ) -> Layer | None:
     """Every interior patch seam of every surface (inside a net: :meth:`splines.Surface.
@@ -1732,17 +1764,12 @@ def surface_seams_layer(scene: Any, curves: Sequence[Any], view: View, style: Ov
         return None
     paths: dict[str, list[np.ndarray]] = {order: [] for order in SEAM_COLOR_OF}
     for spec in specs:
-        surfaces = spec.to_surfaces(scene)
-        seams = [seam for surface in surfaces for seam in surface.continuity()]
-        if len(surfaces) > 1:
-            seams += splines.patch_set_seams(surfaces)
-        if not seams:
+        points, orders = _seams_of(scene, spec, style.seam_samples)
+        if not len(orders):
             continue
-        points = splines.seam_curves(surfaces, seams, style.seam_samples)
         if view.three_d:
             flat = points.reshape(-1, 3)
             points = (flat + style.seam_pull * _toward_eye(flat, view.mvp)).reshape(points.shape)
-        orders = np.array([seam_order(seam) for seam in seams])
         for order in paths:
             paths[order].extend(points[orders == order])
     layer = Layer("surface-seams", depth_test=view.three_d)
