@@ -96,3 +96,20 @@ def test_seams_take_the_markers_colours_on_pixels():
     assert "surface-seams" not in [layer.name for layer in build_layers(plain, SIZE)]
     picture = np.asarray(render(plain, samples=0))
     assert _near(picture, green).sum() == 0 and _near(picture, orange).sum() == 0
+
+
+def test_an_edited_net_gets_its_new_seam_colour():
+    """The layer keeps seams by the surface's contents: an edit is seen at once."""
+    colors = OverlayStyle().continuity_colors
+
+    def net_seam_color(scene):
+        layer = {layer.name: layer for layer in build_layers(scene, SIZE)}["surface-seams"]
+        found = [p.style.color for p in layer.primitives
+                 if any(abs(path[:, 1].mean() - SHIFT) < 0.3 for path in p.paths)]
+        return found
+
+    scene = _scene(True, g2_set=False)             # the net's seam is G2
+    assert net_seam_color(scene) == [colors["C2"]]
+    left, right = _pair(1.5)
+    scene.surfaces[1].net[:] = np.concatenate([left, right[1:]]) + [0.0, SHIFT, 0.0]
+    assert net_seam_color(scene) == [colors["G1"]]
