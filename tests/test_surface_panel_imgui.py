@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("viewer.app.imgui_backend")
-from tests.test_editor_panel_imgui import HeadlessPanel  # noqa: E402
+from tests.test_editor_panel_imgui import HeadlessPanel, imgui  # noqa: E402
 from viewer.app.editor import LEFT, Editor  # noqa: E402
 from viewer.scene import Camera, Scene, SurfaceSpec  # noqa: E402
 
@@ -54,4 +54,22 @@ def test_the_surface_section_shows_and_sets_shading_and_net(editor, ui):
     assert editor.undo() and editor.undo() and editor.undo()
     spec = editor.scene.surfaces[0]
     assert spec.shading == "lit" and not spec.show_net and spec.net[1, 2, 0] == 1.0
+    assert not editor.modified
+
+
+def test_typing_a_net_point_coordinate_moves_it_in_one_undo_step(editor, ui):
+    from viewer.app.editor.surface_edit import NetPick
+
+    before = editor.scene.surfaces[0].net.copy()
+    editor.surface_selection = NetPick(0, (3, 1))
+    ui.frames()
+    ui.click("net:2")
+    ui.key(imgui.Key.a, (imgui.Key.mod_ctrl,))
+    ui.type("-2.5")
+    ui.key(imgui.Key.enter)
+    net = editor.scene.surfaces[0].net
+    np.testing.assert_array_equal(net[3, 1], [3.0, 1.0, -2.5])
+    assert ((net != before).any(axis=-1)).sum() == 1
+    assert editor.undo()
+    np.testing.assert_array_equal(editor.scene.surfaces[0].net, before)
     assert not editor.modified

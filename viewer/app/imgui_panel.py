@@ -364,9 +364,20 @@ class Panel:
             if changed:
                 editor.set_surface_field(index, "show_net", bool(shown))
         pick = editor.surface_selection
-        if pick is not None and pick.surface == index:
-            x, y, z = surface_edit.net_point(editor.scene, pick)
-            imgui.text(f"point {list(pick.index)}: ({x:.4g}, {y:.4g}, {z:.4g})")
+        if pick is None or pick.surface != index:
+            return
+        imgui.text(f"point {list(pick.index)}")
+        point = surface_edit.net_point(editor.scene, pick)
+        for axis, name in enumerate("xyz"):
+            imgui.set_next_item_width(_ITEM_WIDTH)
+            changed, value = imgui.input_double(f"{name}##net{axis}", float(point[axis]),
+                                                0.0, 0.0, "%.6g")
+            self._track(f"net:{axis}")
+            gesture = self._gesture(editor, f"net:{axis}")
+            if changed and value != point[axis]:
+                point[axis] = value
+                editor.move_selected_net_point(point, gesture)
+            self._end_gesture(f"net:{axis}")
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):

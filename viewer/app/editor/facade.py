@@ -913,6 +913,30 @@ class Editor:
         self.status = f"curve {index} key {key}: " + ", ".join(f"{v:.6g}" for v in position)
         return True
 
+    def move_selected_net_point(self, position: Sequence[float],
+                                gesture: Gesture | None = None) -> bool:
+        """Move the grabbed surface net point (and its patch-set copies) to ``position``
+        (its coordinates, typed in the panel); one undo step per ``gesture``."""
+        pick = self.surface_selection
+        if pick is None or pick.surface >= len(self.scene.surfaces):
+            self.status = "grab a net point first"
+            return False
+        position = np.asarray(position, float)
+        if position.shape != (3,) or not np.isfinite(position).all():
+            return False
+        snapshot = gesture.snapshot if gesture is not None else self.history.snapshot()
+        if not surface_edit.move_net_point(self.scene, pick, position):
+            return False
+        if gesture is None or not gesture.committed:
+            self.history.commit(snapshot)
+            if gesture is not None:
+                gesture.committed = True
+        self.cache.revision += 1        # NB: what autosave compares (_revision)
+        self.view_changed = True
+        self.status = (f"surface {pick.surface} point {list(pick.index)}: "
+                       + ", ".join(f"{v:.6g}" for v in position))
+        return True
+
     def select_curve(self, index: int) -> None:
         """Make curve ``index`` current (the panel's curve list), deselecting keys."""
         if 0 <= index < len(self.scene.curves):
