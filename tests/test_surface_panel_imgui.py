@@ -73,3 +73,19 @@ def test_typing_a_net_point_coordinate_moves_it_in_one_undo_step(editor, ui):
     assert editor.undo()
     np.testing.assert_array_equal(editor.scene.surfaces[0].net, before)
     assert not editor.modified
+
+
+def test_an_isocurve_count_typed_in_the_panel(editor, ui):
+    x0, y0, x1, y1 = ui.panel.widgets["isocurves:v"]
+    io = imgui.get_io()
+    io.add_mouse_pos_event(x0 + 12, (y0 + y1) / 2)      # the text, left of the +/- buttons
+    ui.frame()
+    io.add_mouse_button_event(0, True)
+    ui.frame()
+    io.add_mouse_button_event(0, False)
+    ui.frames()
+    ui.key(imgui.Key.a, (imgui.Key.mod_ctrl,))
+    ui.type("6")
+    ui.key(imgui.Key.enter)
+    assert editor.scene.surfaces[0].isocurves == (0, 6)
+    assert editor.undo() and editor.scene.surfaces[0].isocurves == (0, 0)

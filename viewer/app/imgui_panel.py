@@ -35,7 +35,7 @@ from viewer.app.editor.operations import PARAMETER_RANGES, kind_parameters, para
 from viewer.app.editor.sketch import SKETCH_TOLERANCE_RANGE
 from viewer.app.imgui_backend import imgui
 from viewer.scene import KINDS, Overlays
-from viewer.scene.schema import SHADINGS
+from viewer.scene.schema import MAX_ISOCURVES, SHADINGS
 
 __all__ = ["Panel", "PANEL_WIDTH", "PANEL_ORIGIN"]
 
@@ -358,6 +358,14 @@ class Panel:
                 self._track(f"shading:{mode}")
             imgui.end_combo()
         self._track("shading")
+        counts = list(spec.isocurves)
+        for axis, name in enumerate("uv"):
+            imgui.set_next_item_width(_ITEM_WIDTH)
+            changed, count = imgui.input_int(f"isocurves {name}##iso{axis}", int(counts[axis]))
+            self._track(f"isocurves:{name}")
+            if changed and count != counts[axis]:
+                counts[axis] = min(max(count, 0), MAX_ISOCURVES)
+                editor.set_surface_field(index, "isocurves", counts)
         if spec.source is None:
             changed, shown = imgui.checkbox("net (drag its points)", bool(spec.show_net))
             self._track("surface:net")

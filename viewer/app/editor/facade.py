@@ -528,7 +528,8 @@ class Editor:
         return pick.surface if pick is not None and pick.surface < len(self.scene.surfaces) else 0
 
     def set_surface_field(self, index: int, name: str, value: Any) -> bool:
-        """Set ``shading`` or ``show_net`` of ``scene.surfaces[index]`` (one undo step);
+        """Set ``shading``, ``show_net`` or ``isocurves`` of ``scene.surfaces[index]`` (one
+        undo step);
         False when it already has that value or the value is refused (status says why).
 
         Examples
@@ -545,7 +546,14 @@ class Editor:
         if name == "shading" and value not in SHADINGS:
             self.status = f"refused: unknown shading {value!r}"
             return False
-        if name not in ("shading", "show_net"):
+        if name == "isocurves":
+            from viewer.scene.schema import MAX_ISOCURVES
+
+            value = tuple(int(n) for n in value)
+            if len(value) != 2 or not all(0 <= n <= MAX_ISOCURVES for n in value):
+                self.status = f"refused: isocurves are two counts in [0, {MAX_ISOCURVES}]"
+                return False
+        elif name not in ("shading", "show_net"):
             raise ValueError(f"{name}: not a surface field the panel sets")
         if getattr(spec, name) == value:
             return False
