@@ -50,7 +50,15 @@ def test_a_net_point_follows_the_cursor_in_the_view_plane_and_undoes(tmp_path):
     before = editor.scene.surfaces[0].net.copy()
     x, y = _window_of((2.0, 1.0))
     grab = (round(x) + 1, round(y) - 1)          # off the point by a pixel or two
-    _drag(editor, grab, [(grab[0] + 10, grab[1]), (grab[0] + 40, grab[1] - 30)])
+    editor.mouse_down(*grab, LEFT)
+    revision = editor.document.revision
+    editor.mouse_move(grab[0] + 10, grab[1])
+    # each motion is a new revision of the document (what the window's layers compare)
+    assert editor.document.revision != revision
+    revision = editor.document.revision
+    editor.mouse_move(grab[0] + 40, grab[1] - 30)
+    assert editor.document.revision != revision
+    editor.mouse_up(grab[0] + 40, grab[1] - 30, LEFT)
     net = editor.scene.surfaces[0].net
     np.testing.assert_allclose(net[2, 1], [2.0 + 40 * PER_PIXEL, 1.0 + 30 * PER_PIXEL, 0.0],
                                atol=1e-9)

@@ -559,7 +559,7 @@ class Editor:
             return False
         self.history.commit(self.history.snapshot())
         setattr(spec, name, value)
-        self.cache.revision += 1        # NB: what autosave compares (_revision)
+        self.cache.update()     # NB: the document finds the change (a new revision)
         self.view_changed = True
         return True
 
@@ -584,8 +584,9 @@ class Editor:
             return
         if surface_edit.move_net_point(self.scene, drag.net, position, drag.copies):
             self._begin_drag_edit(drag)
-            # NB: what autosave compares (_revision): a surface edit is an edit too.
-            self.cache.revision += 1
+            # NB: the document finds the moved points itself (a new revision: what
+            # autosave and the renderer's layers compare).
+            self.cache.update()
             self.view_changed = True
 
     def _begin_drag_edit(self, drag: Drag) -> None:
@@ -939,7 +940,7 @@ class Editor:
             self.history.commit(snapshot)
             if gesture is not None:
                 gesture.committed = True
-        self.cache.revision += 1        # NB: what autosave compares (_revision)
+        self.cache.update()     # NB: the document finds the change (a new revision)
         self.view_changed = True
         self.status = (f"surface {pick.surface} point {list(pick.index)}: "
                        + ", ".join(f"{v:.6g}" for v in position))
