@@ -49,6 +49,7 @@ def test_drag_a_net_point_with_x_events_then_recovery_save_and_undo(tmp_path):
         y = SIZE[1] / 2 - (1.0 - TARGET[1]) / scale
         start = (round(x), round(y))
         end = (start[0] + 40, start[1] - 30)
+        before = window.screenshot()
         after = window.mark()
         window.drag([start, (start[0] + 10, start[1] - 5), (start[0] + 25, start[1] - 20), end],
                     pause=0.03)
@@ -63,6 +64,11 @@ def test_drag_a_net_point_with_x_events_then_recovery_save_and_undo(tmp_path):
                 break
             time.sleep(0.1)
         np.testing.assert_allclose(recovered[2, 1], expected, atol=1e-6)
+        # the window drew the moved net and the re-tessellated surface: the picture
+        # changed around the point's new place, and the old one
+        moved = np.abs(window.screenshot() - before).max(axis=2) > 40
+        for cx, cy in (start, end):
+            assert moved[cy - 12:cy + 12, cx - 12:cx + 12].sum() > 20
         assert window.save()["ok"]
         saved = Scene.load(path).surfaces[0].net
         np.testing.assert_allclose(saved[2, 1], expected, atol=1e-6)
