@@ -1542,8 +1542,8 @@ def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
         if given.get("curvature_range") is not None:
             low, high = given["curvature_range"]
             if not low < high:
-                raise _Problem(f"{where}.curvature_range", f"expected [low, high] with low < "
-                               f"high, got [{float(low)!r}, {float(high)!r}]")
+                raise Problem(f"{where}.curvature_range", f"expected [low, high] with low < "
+                              f"high, got [{float(low)!r}, {float(high)!r}]")
         kind = given.pop("kind", "bezier")
         spec = SurfaceSpec(kind, **{k: v for k, v in given.items() if v is not None})
         try:
