@@ -62,8 +62,10 @@ def _load_error(document: dict) -> str:
 @pytest.mark.parametrize("fields, message", [
     ({"show_net": "yes"}, "scene.json: surfaces[0].show_net: expected true or false"),
     ({"isocurves": [3]}, "scene.json: surfaces[0].isocurves: expected "),
-    ({"isocurves": [3, -1]}, "scene.json: surfaces[0].isocurves[1]: expected an integer in [0, 64], got -1"),
-    ({"isocurves": [3, 65]}, "scene.json: surfaces[0].isocurves[1]: expected an integer in [0, 64], got 65"),
+    ({"isocurves": [3, -1]}, "scene.json: surfaces[0].isocurves[1]: expected an integer in "
+                            "[0, 64], got -1"),
+    ({"isocurves": [3, 65]}, "scene.json: surfaces[0].isocurves[1]: expected an integer in "
+                            "[0, 64], got 65"),
     ({"isocurves": [2.5, 1]}, "scene.json: surfaces[0].isocurves[0]: expected an integer"),
     ({"curvature_range": [1, "x"]}, "scene.json: surfaces[0].curvature_range[1]: expected a "
                                     "number"),
