@@ -64,6 +64,7 @@ import numpy as np
 from PIL import Image
 
 from viewer.app.editor import Editor, keymap
+from viewer.app.editor.posed import PosedView
 from viewer.gl.context import GLUnavailableError, attach_window_context, check_gl_error
 from viewer.gl.renderer import Renderer
 from viewer.scene import Scene
@@ -268,6 +269,7 @@ class Window:
         self.renderer = Renderer(self.ctx)
         window_size = glfw.get_window_size(self.handle)
         self.editor = Editor(scene, path, window_size, glfw.get_framebuffer_size(self.handle))
+        self.posed = PosedView()
         self.log = _Log(os.environ.get("SPLINEVIEW_WINDOW_LOG"))
         self._target: tuple[moderngl.Framebuffer, Any, Any] | None = None
         self._target_size: tuple[int, int] | None = None
@@ -571,8 +573,10 @@ class Window:
         # NB: the renderer keeps every curve in one batch across frames; the editor's
         # document says which curves (and keys) changed: only those are repacked.
         editor.take_changes()
-        self.renderer.draw(editor.scene, size, document=editor.document,
-                           overlays=[editor.overlay_layer()])
+        # NB: with animation.object, the posed view (a view, never an edit): only the
+        # moving object's keys change from frame to frame.
+        scene, document = self.posed.shown(editor) or (editor.scene, editor.document)
+        self.renderer.draw(scene, size, document=document, overlays=[editor.overlay_layer()])
         self.bytes_uploaded = self.renderer.batch.bytes_uploaded
         if self.ui is not None:
             self.ui.render(size)
@@ -688,6 +692,8 @@ class Window:
                                "message": prompt.message})
             self._log_changes("error", editor.error)
             self._log_changes("camera", dataclasses.asdict(editor.scene.camera))
+            if not editor.playing:       # where the timeline stopped (not every frame)
+                self._log_changes("timeline", editor.animation_time(), phase=editor.phase)
         title = self._title_text(editor.path, editor.modified)
         if title != self._shown_title:
             self._glfw.set_window_title(self.handle, title)

@@ -50,6 +50,7 @@ from .operations import Refused
 from .overlays import Primitive
 from .panel import PanelRow
 from .picking import Pick, Picker
+from .posed import timeline_curve
 from .sketch import SKETCH_COLORS, SKETCH_TOLERANCE_PX, SKETCH_TOLERANCE_RANGE, Stroke, fit_stroke
 from .viewport import Viewport, pad3
 
@@ -421,22 +422,27 @@ class Editor:
 
     def tick(self, seconds: float) -> None:
         """Advance the animation by ``seconds`` of wall time (one lap: the active curve's
-        pass, its times or ``animation.duration``)."""
-        index = self.active_curve
+        pass, its times or ``animation.duration``; with ``animation.object``, the path's)."""
+        index = self._timeline_curve()
         duration = (self.scene.animation.duration if index is None
                     else self.animation.duration(index))
         self.animation.tick(seconds, duration)
 
     def animation_time(self) -> str | None:
         """The marker's current time on the active curve, ``"1.25 s / 4.00 s"`` (None
-        without an active curve)."""
-        index = self.active_curve
+        without an active curve); with ``animation.object``, on the path."""
+        index = self._timeline_curve()
         return None if index is None else self.animation.time_text(index)
 
     def scrub(self, seconds: float) -> None:
-        """Move the marker to ``seconds`` on the active curve's pass."""
-        if self.active_curve is not None:
-            self.animation.scrub(self.active_curve, seconds)
+        """Move the marker to ``seconds`` on the active curve's pass (with
+        ``animation.object``: on the path's, where the object then stands)."""
+        index = self._timeline_curve()
+        if index is not None:
+            self.animation.scrub(index, seconds)
+
+    def _timeline_curve(self) -> int | None:
+        return timeline_curve(self.scene, self.active_curve)
 
     def key(self, name: str, mods: int = 0) -> None:
         """A key was pressed: ``name`` is a lowercase letter or digit, or one of ``tab``,
@@ -1355,7 +1361,8 @@ class Editor:
         ``animation.orientation`` (:mod:`splines.orientation`). Each is (3,).
         """
         index = self.active_curve
-        if index is None or not self.animation.visible:
+        # NB: a scene with a moving object shows the object itself (posed), not the marker.
+        if index is None or not self.animation.visible or self.scene.animation.object is not None:
             return None
         return self.animation.frame(index)
 
