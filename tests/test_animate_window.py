@@ -80,3 +80,47 @@ def test_panel_plays_scrubs_and_shows_the_time():
                                    editor.animation.motion(0).position(seconds)[0], atol=2.0)
     finally:
         ui.close()
+
+
+def moving_object_editor() -> Editor:
+    ring = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]) + (400.0, 500.0)
+    scene = Scene(camera=Camera(mode="2d", bounds=(0, 0, 800, 600)),
+                  curves=[CurveSpec("b-spline", ring, closed=True),
+                          CurveSpec("catmull-rom", KEYS, times=TIMES)],
+                  animation=Animation(curve=1, object={"curve": 0}, duration=10.0))
+    return Editor(scene)
+
+
+def test_with_a_moving_object_the_timeline_runs_the_path_and_no_marker_is_drawn():
+    editor = moving_object_editor()
+    assert editor.active_curve == 0                  # the object, not the path, is active
+    editor.scrub(2.5)
+    # The path's pass (its times), not the active curve's constant-speed 10 s.
+    assert editor.animation_time() == "2.50 s / 5.00 s"
+    assert editor.phase == pytest.approx((2.5 - 1.0) / 4.0)
+    assert editor.marker() is None                   # the object itself shows, posed
+    editor.key("space")
+    editor.tick(1.0)
+    assert editor.animation_time() == "3.50 s / 5.00 s"
+
+
+def test_posed_view_follows_an_edit_while_paused_and_leaves_the_scene_alone():
+    from viewer.app.editor.posed import PosedView
+    from viewer.export.animate import object_origin, poses, scene_at
+
+    editor = moving_object_editor()
+    scene = editor.scene
+    ring = scene.curves[0].points.copy()
+    view = PosedView()
+    assert view.shown(editor) is None                # not played or scrubbed yet
+    editor.scrub(2.0)
+    shown, _ = view.shown(editor)
+    np.testing.assert_allclose(shown.curves[0].points.mean(axis=0), KEYS[1], atol=1e-9)
+    assert editor.set_kind("catmull-rom")            # the object itself edited, paused
+    shown, _ = view.shown(editor)
+    assert shown.curves[0].kind == "catmull-rom"
+    expected = scene_at(scene, 0, poses(scene, [2.0]), object_origin(scene))
+    np.testing.assert_allclose(shown.curves[0].points, expected.curves[0].points, atol=1e-12)
+    np.testing.assert_array_equal(scene.curves[0].points, ring)   # a view, never an edit
+    assert editor.undo() and scene.curves[0].kind == "b-spline"   # one step: the kind only
+    assert not editor.undo()

@@ -42,6 +42,8 @@ from viewer.document import Document
 
 __all__ = ["PosedView", "timeline_curve"]
 
+_TANGENT_FIELDS = ("start_tangent", "end_tangent", "tangents", "tangents_in", "tangents_out")
+
 
 def timeline_curve(scene: Any, active: int | None) -> int | None:
     """The curve whose pass the timeline runs: the path ``animation.curve`` when the scene
@@ -92,13 +94,7 @@ class PosedView:
         posed = scene_at(scene, 0, poses(scene, np.array([seconds]), motion), self._origin)
         view = self.document.scene
         if kind == "curve":
-            spec = posed.curves[which]
-            view.curves[which] = spec
-            rigid_keys = all(getattr(spec, name, None) is None for name in (
-                "start_tangent", "end_tangent", "tangents", "tangents_in", "tangents_out"))
-            # NB: every key moved, so the batch repacks this one curve's keys; a spec
-            # with tangents (turned with it) is rebuilt whole.
-            self.document.set(which, keys=range(len(spec.points)) if rigid_keys else None)
+            self._place_curve(view, which, posed.curves[which])
         else:
             view.surfaces = posed.surfaces
             self.document.reset()
@@ -106,10 +102,36 @@ class PosedView:
         self.document.take_changes()
         return view, self.document
 
+    def _place_curve(self, view: Any, index: int, placed: Any) -> None:
+        """Write the placed keys (and turned tangents) into the view's own copy of the
+        moving spec, and tell the document all its keys moved: the batch's moved-keys
+        path repacks that one curve. A spec whose arrays change shape (a 2D object lifted
+        into a 3D scene) is replaced instead, and rebuilt whole."""
+        own = view.curves[index]
+        fields = [name for name in ("points", *_TANGENT_FIELDS)
+                  if getattr(placed, name, None) is not None]
+        if all(np.shape(getattr(own, name, None)) == np.shape(getattr(placed, name))
+               for name in fields):
+            for name in fields:
+                getattr(own, name)[...] = getattr(placed, name)
+            self.document.set(index, keys=range(len(own.points)))
+        else:
+            view.curves[index] = placed
+            self.document.set(index)
+
     def _rebuild(self, scene: Any, source: Any) -> None:
         """The view made again from the editor's scene (after an edit): the same document
         when there is one, so the renderer's batch compares only what changed."""
-        view = replace(scene, curves=list(scene.curves),
+        curves = list(scene.curves)
+        kind, index = next(iter(scene.animation.object.items()))
+        if kind == "curve":
+            # NB: the view's own arrays for the moving curve: the pose is written into
+            # them in place, never into the editor's spec.
+            spec = curves[index]
+            curves[index] = replace(spec, **{
+                name: np.array(getattr(spec, name), dtype=np.float64, copy=True)
+                for name in ("points", *_TANGENT_FIELDS) if getattr(spec, name) is not None})
+        view = replace(scene, curves=curves,
                        **({"surfaces": list(scene.surfaces)} if hasattr(scene, "surfaces")
                           else {}))
         if self.document is None:
