@@ -124,3 +124,19 @@ def test_posed_view_follows_an_edit_while_paused_and_leaves_the_scene_alone():
     np.testing.assert_array_equal(scene.curves[0].points, ring)   # a view, never an edit
     assert editor.undo() and scene.curves[0].kind == "b-spline"   # one step: the kind only
     assert not editor.undo()
+
+
+def test_posed_view_flies_the_camera_and_leaves_the_scene_camera():
+    from dataclasses import replace
+
+    from viewer.app.editor.posed import PosedView
+    from viewer.export.animate import camera_at
+
+    editor = moving_object_editor()
+    scene = editor.scene
+    scene.animation = replace(scene.animation, camera_path=1)
+    before = replace(scene.camera)
+    editor.scrub(3.0)
+    shown, _ = PosedView().shown(editor)
+    assert shown.camera == camera_at(scene, 3.0) and shown.camera.mode == "3d"
+    assert scene.camera == before
