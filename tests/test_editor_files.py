@@ -377,3 +377,23 @@ def test_the_close_question_stays_open_when_saving_fails(tmp_path):
         assert editor.recovery_path().exists()
     finally:
         path.chmod(0o644)
+
+
+def test_framing_beside_the_panel_is_a_view_the_file_keeps_its_camera(tmp_path):
+    # The window frames the scene beside its panel when the panel covers a key; that
+    # is a view, not an edit: a save (and the recovery copy) keep the file's camera
+    # until the user moves the view themself.
+    path = tmp_path / "scene.json"
+    scene_2d().save(path)
+    written = Scene.load(path).camera
+    editor = Editor(Scene.load(path), path)
+    editor.covered_left = 150.0
+    assert editor.uncover((0, 0, 150, 300))        # the panel covers the first key
+    assert editor.scene.camera.bounds != (0, 0, 400, 300)
+    editor.save()
+    assert Scene.load(path).camera == written
+    editor.key("f")
+    editor.scroll(200, 150, 1.0)                   # the user zooms: that view is saved
+    zoomed = editor.scene.camera.bounds
+    editor.save()
+    assert Scene.load(path).camera.bounds == pytest.approx(zoomed)

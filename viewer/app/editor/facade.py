@@ -161,6 +161,10 @@ class Editor:
         self._recovery_written = False
         self._close_after_save = False     # the close question's "save": close once saved
         self._discard_on_close = False     # its "discard": keep no recovery copy
+        #: (scene, the file's camera, the camera uncover() framed): framing beside the
+        #: panel is a view, not an edit, so a save keeps the file's camera until the user
+        #: moves the view.
+        self._framed_on_open: tuple[Scene, Any, Any] | None = None
 
     # ------------------------------------------------------------------ state out
 
@@ -487,8 +491,24 @@ class Editor:
         covered = (clip_w > 0) & (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
         if not covered.any():
             return False
+        original = copy.deepcopy(self.scene.camera)
         self.frame_all()
+        if self._framed_on_open is None or self._framed_on_open[0] is not self.scene:
+            self._framed_on_open = (self.scene, original, copy.deepcopy(self.scene.camera))
         return True
+
+    def _write_scene(self, target: Path) -> None:
+        """Write the scene file; a camera only :meth:`uncover` moved is written as the
+        file had it."""
+        framed = self._framed_on_open
+        if framed is None or framed[0] is not self.scene or self.scene.camera != framed[2]:
+            self.cache.save(target)
+            return
+        shown, self.scene.camera = self.scene.camera, framed[1]
+        try:
+            self.cache.save(target)
+        finally:
+            self.scene.camera = shown
 
     def _covered_fraction(self) -> float:
         """:attr:`covered_left` as a fraction of the width; 0 when it is more than half."""
@@ -1049,7 +1069,7 @@ class Editor:
         try:
             if reason is not None:
                 raise PermissionError(f"cannot save scene: {reason}")
-            self.cache.save(target)
+            self._write_scene(target)
         except (OSError, ValueError) as error:
             self.report_error(f"NOT saved: {error}")
             self._notice(event="save", path=str(target), ok=False, status=self.status)
@@ -1295,7 +1315,7 @@ class Editor:
         self._autosave_time = now
         began = _time.perf_counter()
         try:
-            self.cache.save(target)
+            self._write_scene(target)
         except (OSError, ValueError) as error:
             self.report_error(f"autosave failed: {error}")
             return None
@@ -1314,7 +1334,7 @@ class Editor:
             return None
         target = self.recovery_path()
         try:
-            self.cache.save(target)
+            self._write_scene(target)
         except (OSError, ValueError) as error:
             return f"splineview: unsaved edits could NOT be kept ({error})"
         self._recovery_written = True
