@@ -1604,11 +1604,49 @@ def _surface_specs(scene: Any) -> list[Any]:
     return list(getattr(scene, "surfaces", None) or [])
 
 
+class _SurfaceMemo:
+    """Values derived from scene surfaces, kept by a digest of everything they depend on
+    (the Bezier form, net, kinds, closed, parameters, source) and of what was asked:
+    a teapot's seams or curvature range take a tenth of a second, Gumbo's half of one, too
+    long for every frame, and two layers (the surface and its colour bar) ask for the same
+    range."""
+
+    def __init__(self, size: int = 16) -> None:
+        self.size = size
+        self._held: dict[bytes, Any] = {}
+
+    def get(self, scene: Any, spec: Any, what: tuple, build: Callable[[], Any]) -> Any:
+        import hashlib
+
+        patches, weights = spec.bezier_patches(scene)
+        digest = hashlib.blake2b(digest_size=20)
+        for array in (patches, weights, getattr(spec, "net", None)):
+            digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
+        digest.update(repr((spec.kinds, spec.closed, spec._parameters(), spec.source,
+                            what)).encode())
+        key = digest.digest()
+        found = self._held.get(key)
+        if found is None:
+            found = build()
+            if len(self._held) >= self.size:
+                self._held.pop(next(iter(self._held)))
+            self._held[key] = found
+        return found
+
+
+_SURFACE_MEMO = _SurfaceMemo()
+
+
 def _curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
     """The range of the Gaussian (``which`` 0) or mean (1) curvature over the surface, from
     the numpy reference sampled 8 × 8 per patch: its 1st to 99th percentile, so that a few
     sharp spots (a spout's tip, a knob) do not wash the rest out; (-1, 1) when it has
-    none."""
+    none. Kept per surface contents (:class:`_SurfaceMemo`)."""
+    return _SURFACE_MEMO.get(scene, spec, ("curvature range", which),
+                             lambda: _measured_curvature_range(scene, spec, which))
+
+
+def _measured_curvature_range(scene: Any, spec: Any, which: int) -> tuple[float, float]:
     values = []
     for surface in spec.to_surfaces(scene):
         pu, pv = surface.patches
@@ -1720,36 +1758,18 @@ def _toward_eye(points: np.ndarray, mvp: np.ndarray) -> np.ndarray:
     return np.broadcast_to(direction * float(np.ptp(points, axis=0).max() or 1.0), points.shape)
 
 
-#: Seams of recent surfaces by their contents (:func:`_seams_of`): finding them takes a
-#: teapot a tenth of a second and Gumbo half of one, too long for every frame.
-_SEAM_MEMO: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
-_SEAM_MEMO_SIZE = 16
-
-
 def _seams_of(scene: Any, spec: Any, samples: int) -> tuple[np.ndarray, np.ndarray]:
     """``(points (S, samples, 3), orders (S,))`` of the seams of one scene surface, kept
-    by a digest of everything they depend on (its Bezier form, net, kinds, closed)."""
-    import hashlib
-
-    patches, weights = spec.bezier_patches(scene)
-    digest = hashlib.blake2b(digest_size=20)
-    for array in (patches, weights, getattr(spec, "net", None)):
-        digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
-    digest.update(repr((spec.kinds, spec.closed, samples, spec._parameters(),
-                        spec.source)).encode())
-    key = digest.digest()
-    found = _SEAM_MEMO.get(key)
-    if found is None:
+    per surface contents (:class:`_SurfaceMemo`)."""
+    def build() -> tuple[np.ndarray, np.ndarray]:
         surfaces = spec.to_surfaces(scene)
         seams = [seam for surface in surfaces for seam in surface.continuity()]
         if len(surfaces) > 1:
             seams += splines.patch_set_seams(surfaces)
-        found = (splines.seam_curves(surfaces, seams, samples),
-                 np.array([seam_order(seam) for seam in seams], dtype="<U2"))
-        if len(_SEAM_MEMO) >= _SEAM_MEMO_SIZE:
-            _SEAM_MEMO.pop(next(iter(_SEAM_MEMO)))
-        _SEAM_MEMO[key] = found
-    return found
+        return (splines.seam_curves(surfaces, seams, samples),
+                np.array([seam_order(seam) for seam in seams], dtype="<U2"))
+
+    return _SURFACE_MEMO.get(scene, spec, ("seams", samples), build)
 
 
 def surface_seams_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
