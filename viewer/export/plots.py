@@ -243,25 +243,34 @@ def basis_plot(kind: str, size: Sequence[int] = (800, 500), **parameters: float)
 
     scene, labels = basis_scene(kind, size, **parameters)
     image = render(scene)
+    draw, small = _plot_text(image, labels, "u", "weight", _title(kind, parameters))
+    names = geometry_labels(kind)
+    for index, (x, y) in enumerate(labels["legend"]):
+        draw.text((x, image.height - y), f"B{index}: weight of {names[index]}",
+                  fill=_AXIS_COLOR, font=small, anchor="lm")
+    return image
+
+
+def _plot_text(image: Image.Image, labels: dict[str, Any], x_label: str, y_label: str,
+               title: str) -> tuple[ImageDraw.ImageDraw, Any]:
+    """Write a plot's tick labels, axis labels and title on ``image`` with Pillow, where
+    ``labels`` (``"plot"``, ``"ticks_x"``, ``"ticks_y"``, y up) put them; returns the
+    drawing and the small font, for more text."""
     height = image.height
     draw = ImageDraw.Draw(image)
     small, normal = _font(13), _font(16)
     x0, y0, x1, y1 = labels["plot"]
-    for u, x in labels["ticks_x"]:
-        draw.text((x, height - y0 + 10), f"{u:g}", fill=_AXIS_COLOR, font=small, anchor="mt")
+    for value, x in labels["ticks_x"]:
+        draw.text((x, height - y0 + 10), f"{value:g}", fill=_AXIS_COLOR, font=small,
+                  anchor="mt")
     for value, y in labels["ticks_y"]:
         draw.text((x0 - 10, height - y), f"{value:g}", fill=_AXIS_COLOR, font=small,
                   anchor="rm")
-    draw.text(((x0 + x1) / 2, height - y0 + 30), "u", fill=_AXIS_COLOR, font=normal,
+    draw.text(((x0 + x1) / 2, height - y0 + 30), x_label, fill=_AXIS_COLOR, font=normal,
               anchor="mt")
-    _vertical_text(image, (18, height - (y0 + y1) / 2), "weight", normal)
-    draw.text(((x0 + x1) / 2, 12), _title(kind, parameters), fill="#000000", font=normal,
-              anchor="mt")
-    names = geometry_labels(kind)
-    for index, (x, y) in enumerate(labels["legend"]):
-        draw.text((x, height - y), f"B{index}: weight of {names[index]}", fill=_AXIS_COLOR,
-                  font=small, anchor="lm")
-    return image
+    _vertical_text(image, (18, height - (y0 + y1) / 2), y_label, normal)
+    draw.text(((x0 + x1) / 2, 12), title, fill="#000000", font=normal, anchor="mt")
+    return draw, small
 
 
 def compare_variants(
@@ -502,19 +511,6 @@ def speed_plot(scene: Scene, size: Sequence[int] = (800, 400)) -> Image.Image:
 
     graph, labels = speed_scene(scene, size)
     image = render(graph)
-    height = image.height
-    draw = ImageDraw.Draw(image)
-    small, normal = _font(13), _font(16)
-    x0, y0, x1, y1 = labels["plot"]
-    for seconds, x in labels["ticks_x"]:
-        draw.text((x, height - y0 + 10), f"{seconds:g}", fill=_AXIS_COLOR, font=small,
-                  anchor="mt")
-    for value, y in labels["ticks_y"]:
-        draw.text((x0 - 10, height - y), f"{value:g}", fill=_AXIS_COLOR, font=small,
-                  anchor="rm")
-    draw.text(((x0 + x1) / 2, height - y0 + 30), "time (s)", fill=_AXIS_COLOR, font=normal,
-              anchor="mt")
-    _vertical_text(image, (18, height - (y0 + y1) / 2), "speed (units/s)", normal)
-    title = f"speed along curves[{scene.animation.curve}]"
-    draw.text(((x0 + x1) / 2, 12), title, fill="#000000", font=normal, anchor="mt")
+    _plot_text(image, labels, "time (s)", "speed (units/s)",
+               f"speed along curves[{scene.animation.curve}]")
     return image
