@@ -28,19 +28,17 @@ display, VTK needs its EGL build or ``xvfb-run``.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import multiprocessing
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
 from math import comb
 from pathlib import Path
 
 import numpy as np
+from bench_peers import busy_core  # a second process spinning on one core
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("SPLINEVIEW_SHARED_DATA") or ROOT.parent / "shared" / "data")
@@ -114,25 +112,6 @@ def view(eye, target, up, fov, size):
     from viewer.camera import look_at, perspective
     return perspective(fov, size[0] / size[1], 0.1, 100.0) @ look_at(eye, target, up)
 
-
-
-def _spin() -> None:
-    while True:
-        pass
-
-
-@contextlib.contextmanager
-def busy_core(enabled: bool) -> Iterator[None]:
-    if not enabled:
-        yield
-        return
-    process = multiprocessing.Process(target=_spin, daemon=True)
-    process.start()
-    try:
-        yield
-    finally:
-        process.terminate()
-        process.join()
 
 
 _IMPORTS = r'''
