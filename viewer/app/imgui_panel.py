@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -312,17 +313,23 @@ class Panel:
             return
         self._track("header:key")
         imgui.text(f"key {selection.key} of curves[{selection.curve}]")
-        point = spec.points[selection.key].copy()
+        self._coordinates(editor, "key", spec.points[selection.key].copy(),
+                          editor.move_selected_key)
+
+    def _coordinates(self, editor: Editor, tag: str, point: Any,
+                     move: Callable[[Any, Any], Any]) -> None:
+        """A typed field per coordinate of ``point``; an entered value goes to
+        ``move(point, gesture)`` (one undo step per field while it is being typed in)."""
         for axis, name in enumerate("xyz"[: len(point)]):
             imgui.set_next_item_width(_ITEM_WIDTH)
-            changed, value = imgui.input_double(f"{name}##key{axis}", float(point[axis]),
+            changed, value = imgui.input_double(f"{name}##{tag}{axis}", float(point[axis]),
                                                 0.0, 0.0, "%.6g")
-            self._track(f"key:{axis}")
-            gesture = self._gesture(editor, f"key:{axis}")
+            self._track(f"{tag}:{axis}")
+            gesture = self._gesture(editor, f"{tag}:{axis}")
             if changed and value != point[axis]:
                 point[axis] = value
-                editor.move_selected_key(point, gesture)
-            self._end_gesture(f"key:{axis}")
+                move(point, gesture)
+            self._end_gesture(f"{tag}:{axis}")
 
     def _surface(self, editor: Editor) -> None:
         """The active surface (:attr:`Editor.active_surface`): its form, kinds and closed
@@ -375,17 +382,8 @@ class Panel:
         if pick is None or pick.surface != index:
             return
         imgui.text(f"point {list(pick.index)}")
-        point = surface_edit.net_point(editor.scene, pick)
-        for axis, name in enumerate("xyz"):
-            imgui.set_next_item_width(_ITEM_WIDTH)
-            changed, value = imgui.input_double(f"{name}##net{axis}", float(point[axis]),
-                                                0.0, 0.0, "%.6g")
-            self._track(f"net:{axis}")
-            gesture = self._gesture(editor, f"net:{axis}")
-            if changed and value != point[axis]:
-                point[axis] = value
-                editor.move_selected_net_point(point, gesture)
-            self._end_gesture(f"net:{axis}")
+        self._coordinates(editor, "net", surface_edit.net_point(editor.scene, pick),
+                          editor.move_selected_net_point)
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):
