@@ -1,4 +1,7 @@
 #version 410 core
+#ifdef STROKE_LAYERS
+#extension GL_ARB_shader_image_load_store : require
+#endif
 // line.frag — coverage of one capsule (or of the dashes inside it), anti-aliased.
 //
 // Coverage is the linear ramp alpha = clamp(w/2 + 0.5 - d, 0, 1) of the distance d (px)
@@ -24,6 +27,12 @@
 //           with composite_over = (rgb, 1) (uniform, else zeros), the stroke's colour over
 //           that rgb, mix(rgb, line_color.rgb, line_color.a * coverage), and alpha 0, for
 //           MIN or MAX blending (viewer.gl.lines.direct_blend_equation).
+// With STROKE_LAYERS = K (batched curves only, viewer/gl/stroke_layers.py): no colour out;
+//           the fragment's key (stroke index + 1) << 8 | round(255 alpha), its stroke from
+//           g_curve through `stroke_of_curve`, goes into the pixel's top-K list of keys in
+//           the r32ui layers of `stroke_layers` (largest first: the stroke drawn last on
+//           top; a stroke's larger coverage replaces its smaller one), resolved later by
+//           stroke_layers_resolve.frag.
 
 flat in vec2 g_start;
 flat in vec2 g_end;
@@ -46,6 +55,27 @@ uniform float line_width;
 uniform vec4 line_color;
 uniform float dash_length;
 uniform float dash_gap;
+#endif
+
+#ifdef STROKE_LAYERS
+flat in float g_curve;
+// Per curve of the batch, its stroke's index (float, exact below 2^24), row-major.
+uniform sampler2D stroke_of_curve;
+layout(r32ui) coherent uniform uimage2DArray stroke_layers;
+
+// Insert `key` into the pixel's list, kept in descending order across the layers: each
+// layer keeps the larger of what it held and what arrives, the smaller moves on down
+// (atomically, so fragments of one pixel may race). A stroke's second key stops where it
+// meets its first: the larger coverage stays. What falls off the last layer is lost.
+void insert_stroke_key(uint key)
+{
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    for (int k = 0; k < STROKE_LAYERS; ++k) {
+        uint held = imageAtomicMax(stroke_layers, ivec3(pixel, k), key);
+        if (held == 0u || (held >> 8) == (key >> 8)) return;
+        key = min(held, key);
+    }
+}
 #endif
 
 out vec4 frag_color;
@@ -88,6 +118,15 @@ void main() {
         coverage *= 1.0 - depth_fade.x * clamp(far, 0.0, 1.0);
     }
     frag_color = vec4(line_color.rgb, line_color.a * coverage);
+#ifdef STROKE_LAYERS
+    uint alpha = uint(round(clamp(frag_color.a, 0.0, 1.0) * 255.0));
+    if (alpha == 0u) discard;
+    int curve = int(g_curve);
+    int width = textureSize(stroke_of_curve, 0).x;
+    uint stroke = uint(texelFetch(stroke_of_curve, ivec2(curve % width, curve / width), 0).r);
+    insert_stroke_key(((stroke + 1u) << 8) | alpha);
+    return;
+#endif
     if (composite_over.a > 0.0)
         frag_color = vec4(mix(composite_over.rgb, line_color.rgb, frag_color.a), 0.0);
 }

@@ -38,9 +38,11 @@ uniform vec2 halo;
 // curve.tesc once per patch and handed down.
 flat in vec4 te_color[];
 flat in vec3 te_style[];
+flat in int te_curve[];
 flat out vec4 g_color;
 flat out float g_width;
 flat out vec2 g_dash;
+flat out float g_curve;           // the piece's curve in the batch (its record)
 #else
 uniform float line_width;
 #endif
@@ -60,6 +62,7 @@ void main() {
         g_dash = vec2(0.0);
     }
     g_width = line_width;
+    g_curve = float(te_curve[0]);
 #endif
     StrokeQuad q;
     if (!stroke_quad(gl_in[0].gl_Position, gl_in[1].gl_Position, v_along[0], v_along[1],

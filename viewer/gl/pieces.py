@@ -41,13 +41,14 @@ import numpy as np
 __all__ = ["CAPTURED", "CHUNK_PATCHES", "PIECE_BYTES", "PieceBuffer", "gl_library"]
 
 #: line.geom's outputs captured per vertex, interleaved in this order, with their float
-#: counts: the NDC position and line.frag's flat inputs.
-CAPTURED = ("gl_Position", "g_start", "g_end", "g_along", "g_color", "g_width", "g_dash")
-_COMPONENTS = (4, 2, 2, 1, 4, 1, 2)
+#: counts: the NDC position and line.frag's flat inputs (g_curve for the stroke layers).
+CAPTURED = ("gl_Position", "g_start", "g_end", "g_along", "g_color", "g_width", "g_dash",
+            "g_curve")
+_COMPONENTS = (4, 2, 2, 1, 4, 1, 2, 1)
 VERTEX_FLOATS = sum(_COMPONENTS)
 #: A piece is two captured triangles.
 PIECE_BYTES = 6 * VERTEX_FLOATS * 4
-#: Captures stop at this many pieces per batch (201 MB: a 10⁵-key curve takes 54 MB); the
+#: Captures stop at this many pieces per batch (214 MB: a 10⁵-key curve takes 57 MB); the
 #: chunks beyond are drawn through the tessellation stages every frame, as before capture.
 MAX_PIECES = 1 << 19
 _DRAW_PIECES = 128

@@ -192,7 +192,7 @@ class CurvePipeline:
             self._max_level = max_tess_gen_level(self.ctx)
         return self._max_level
 
-    def _program(self, name: str) -> moderngl.Program:
+    def _program(self, name: str, stroke_layers: int = 0) -> moderngl.Program:
         """The programs, compiled on first use.
 
         - ``draw``: the curve stages -> line.geom -> line.frag; ``capture``: the same
@@ -200,12 +200,18 @@ class CurvePipeline:
           raster;
         - ``quads``: quad.vert -> line.frag, redrawing captured quads;
         - ``readback``: the curve stages -> readback.geom -> readback.frag.
+
+        With ``stroke_layers`` > 0, ``draw`` and ``quads`` put their fragments into that
+        many stroke layers (line.frag's ``STROKE_LAYERS``, viewer.gl.stroke_layers).
         """
-        program = self._programs.get(name)
+        key = f"{name}/{stroke_layers}" if stroke_layers else name
+        program = self._programs.get(key)
         if program is None:
             defines = spline_defines()
             if name != "readback":
                 defines["STYLE_FROM_RECORDS"] = "1"
+            if stroke_layers:
+                defines["STROKE_LAYERS"] = str(int(stroke_layers))
             if name == "quads":
                 program = build_program(self.ctx, vertex="quad.vert", fragment="line.frag",
                                         defines=defines)
@@ -220,7 +226,7 @@ class CurvePipeline:
                     defines=defines, varyings=CAPTURED if name == "capture" else (),
                 )
                 set_uniforms(program, {"curve_records": _RECORDS_UNIT})
-            self._programs[name] = program
+            self._programs[key] = program
         return program
 
     def upload(self, curve: Any) -> GpuCurve:
@@ -284,6 +290,7 @@ class CurvePipeline:
         tolerance_px: float = 0.25,
         fixed_level: int | None = None,
         uniforms: Mapping[str, Any] | None = None,
+        stroke_layers: int = 0,
     ) -> None:
         """Draw one stroke run of a batch: every patch of its curves.
 
@@ -292,7 +299,9 @@ class CurvePipeline:
         of the run drawn unchanged before come from their captured quads, the others
         through the tessellation stages (:class:`viewer.gl.pieces.PieceBuffer`): the same
         pixels either way; one call draws the captured chunks, one the changed ones per
-        stretch of consecutive chunks.
+        stretch of consecutive chunks. With ``stroke_layers`` > 0 the fragments go into
+        that many stroke layers instead of the framebuffer
+        (:class:`viewer.gl.stroke_layers.StrokeLayers`, whose uniforms ``uniforms`` holds).
 
         Examples
         --------
@@ -322,8 +331,9 @@ class CurvePipeline:
         settings = tuple((name, tuple(np.ravel(values[name])))
                          for name in _QUAD_SETTINGS)
         self.prepare(batch)
-        capture, quads = self._program("capture"), self._program("quads")
-        direct = self._program("draw")
+        capture = self._program("capture")
+        quads = self._program("quads", stroke_layers)
+        direct = self._program("draw", stroke_layers)
         batch.records.use(_RECORDS_UNIT)
         self.ctx.patch_vertices = 4
         batch.pieces.draw_run(

@@ -26,7 +26,6 @@ from __future__ import annotations
 import threading
 import weakref
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import moderngl
@@ -37,8 +36,9 @@ from viewer.camera import orthographic, project_to_pixels, view_projection
 from viewer.document import Document
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
-from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px, direct_blend_equation
+from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
 from viewer.gl.pipeline import CurvePipeline
+from viewer.gl.stroke_layers import StrokeLayers, stroke_layers_available
 from viewer.gl.surfaces import SurfaceRenderer
 from viewer.gl.text import TextRenderer
 from viewer.gl.tubes import TubeRenderer
@@ -139,6 +139,9 @@ class Renderer:
             self.pipeline = CurvePipeline(ctx)
             self.batch = CurveBatch(ctx)
             self.tubes = TubeRenderer(ctx)
+        # Runs of a colour per curve, all in one draw (2D strokes of the GPU path).
+        self.stroke_layers = StrokeLayers(ctx) if curve_path == "gpu" and \
+            stroke_layers_available(ctx) else None
 
     def draw(
         self,
@@ -410,19 +413,17 @@ class Renderer:
             runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
                     for i, p in enumerate(primitives) if not p.tube > 0]
         halo = primitives[0].halo_of is not None
+        if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None:
+            # A colour per curve: every run in one draw and one resolve.
+            everything = StrokeRun(runs[0].color, None, 0, len(primitives), 0, batch.patches)
+            self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
+                self.pipeline.draw_run(batch, everything, mvp=mvp, viewport=viewport,
+                                       tolerance_px=tolerance, uniforms={**uniforms, **extra},
+                                       stroke_layers=self.stroke_layers.layers)))
+            self._over = None
+            return
         pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
-        background = self._over
-        free: list[bool] | None = None
-        if not halo and not depth and background is not None and len(runs) > 1:
-            pixel_boxes.append(self._curve_pixel_boxes(primitives, mvp, viewport))
-            runs, free = self._over_background(runs, primitives, pixel_boxes[0], viewport)
-        for position, run in enumerate(runs):
-            if free is not None:
-                # Over the background where nothing of this frame touched its pixels.
-                self._over = background if free[position] else None
-            if isinstance(run, _Group):
-                self._draw_group(run, batch, mvp, viewport, tolerance, uniforms)
-                continue
+        for run in runs:
             def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
                 passed = {"min_coverage": m, **uniforms}
                 if composite_over is not None:
@@ -445,85 +446,6 @@ class Renderer:
                                  viewport)
             stroke(run.color, draw, depth_test=depth, bounds=bounds)
         self._over = None
-
-    def _over_background(self, runs: Sequence[StrokeRun],
-                         primitives: Sequence[CurvePrimitive], boxes: np.ndarray,
-                         viewport: tuple[int, int]) -> tuple[list[Any], list[bool]]:
-        """``runs`` with stretches of consecutive runs that can be painted in one pass over
-        the background replaced by a :class:`_Group` each, and for each entry whether it
-        is painted over the background.
-
-        A run is painted over the background when every pixel it can touch (its curves'
-        pixel boxes grown by its reach, the resolve's box) still holds the background: no
-        earlier run of this frame touched any of them (nothing else was drawn before:
-        ``self._over``). Consecutive such runs whose colours take the same one-pass blend
-        equation (:func:`viewer.gl.lines.direct_blend_equation`) and whose boxes are
-        disjoint draw as one: each pixel is reached by one run's capsules only, so one
-        draw paints what one draw per run would (a page of glyphs or contours, a colour
-        each). The other runs keep their compositing passes.
-        """
-        over = self._over
-        if np.isnan(boxes).any():
-            return list(runs), [position == 0 for position in range(len(runs))]
-        starts = np.array([run.first_curve for run in runs])
-        # NB: a stroke's fragments lie within w/2 + 0.5 px (the ramp) + the quads' margin
-        # of its centre line; a pixel more for the cells' rounding.
-        reach = np.array([0.5 * p.style.width for p in primitives]) + (
-            1.5 + float(self.pipeline.aa_margin_px))
-        low = np.minimum.reduceat(boxes[:, :2] - reach[:, None], starts)
-        high = np.maximum.reduceat(boxes[:, 2:] + reach[:, None], starts)
-        # Painted pixels, by cells of _CELL px: a box touches the cells it overlaps.
-        size = np.asarray(viewport, dtype=np.float64)
-        cells = np.ceil(size / _CELL).astype(int) + 1
-        first = np.clip(np.floor(low / _CELL), 0, cells).astype(int)
-        last = np.clip(np.floor(high / _CELL) + 1, 0, cells).astype(int)
-        painted = np.zeros((cells[1], cells[0]), dtype=bool)
-        result: list[Any] = []
-        free: list[bool] = []
-        group: list[StrokeRun] = []
-        equation = None
-
-        def close_group() -> None:
-            result.append(_Group(list(group)) if len(group) > 1 else group[0])
-            free.append(True)
-            group.clear()
-
-        for position, run in enumerate(runs):
-            x0, y0 = first[position]
-            x1, y1 = last[position]
-            untouched = not painted[y0:y1, x0:x1].any()
-            mine = direct_blend_equation(run.color, over) if untouched else None
-            if group and (mine is None or mine != equation):
-                close_group()
-            if mine is not None:
-                group.append(run)
-                equation = mine
-            else:
-                result.append(run)
-                free.append(untouched)
-            painted[y0:y1, x0:x1] = True
-        if group:
-            close_group()
-        return result, free
-
-    def _draw_group(self, group: _Group, batch: CurveBatch, mvp: np.ndarray,
-                    viewport: tuple[int, int], tolerance: float,
-                    uniforms: dict[str, Any]) -> None:
-        """One draw of consecutive runs over the background (each curve's colour from its
-        record), in one pass."""
-        runs = group.runs
-        span = StrokeRun(runs[0].color, runs[0].dash, runs[0].first_curve,
-                         sum(run.curves for run in runs), runs[0].first_patch,
-                         sum(run.patches for run in runs))
-        over = self._over
-
-        def draw(m: float, composite_over: Any = None) -> None:
-            passed = {"min_coverage": m, **uniforms}
-            if composite_over is not None:
-                passed["composite_over"] = composite_over
-            self.pipeline.draw_run(batch, span, mvp=mvp, viewport=viewport,
-                                   tolerance_px=tolerance, uniforms=passed)
-        self.compositor.stroke(runs[0].color, draw, depth_test=False, over=over)
 
     def _curve_pixel_boxes(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
                            viewport: tuple[int, int]) -> np.ndarray:
@@ -664,6 +586,8 @@ class Renderer:
             self.batch = None
         self.texts.release()
         self.surfaces.release()
+        if self.stroke_layers is not None:
+            self.stroke_layers.release()
         if self.tubes is not None:
             self.tubes.release()
             self.tubes = None
@@ -746,17 +670,6 @@ def _positions(primitives: Sequence[CurvePrimitive], changed: Iterable[int] | No
     if isinstance(changed, dict):
         return {where[i]: keys for i, keys in changed.items() if i in where}
     return [where[i] for i in changed if i in where]
-
-
-#: Pixels per cell of the map of what a frame's curve runs painted (_over_background).
-_CELL = 1.0
-
-
-@dataclass(frozen=True)
-class _Group:
-    """Consecutive stroke runs painted together in one pass over the background."""
-
-    runs: list[StrokeRun]
 
 
 def _stroke_color(primitive: Any) -> tuple[float, ...]:
