@@ -270,15 +270,18 @@ class CurvePipeline:
             raise ValueError(f"fixed_level: expected 1..{self.max_level**2}, got {fixed_level!r}")
         return level
 
-    def prepare(self, batch: CurveBatch) -> None:
+    def prepare(self, batch: CurveBatch, stroke_layers: int = 0) -> None:
         """Make every GL object drawing ``batch`` will need (its vertex arrays for each
-        program, its piece buffer), so that their number stays the same from frame to
-        frame whichever path a run takes."""
+        program, those into ``stroke_layers`` layers too, its piece buffer), so that their
+        number stays the same from frame to frame whichever path a run takes."""
         for name in ("draw", "capture"):
             batch.vertex_array(self._program(name))
         if batch.pieces is None:
             batch.pieces = PieceBuffer(self.ctx)
         batch.pieces.vertex_array(self._program("quads"))
+        if stroke_layers:
+            batch.vertex_array(self._program("draw", stroke_layers))
+            batch.pieces.vertex_array(self._program("quads", stroke_layers))
 
     def draw_run(
         self,
@@ -330,7 +333,7 @@ class CurvePipeline:
         # and the view folded into them); the fragment uniforms are applied when drawn.
         settings = tuple((name, tuple(np.ravel(values[name])))
                          for name in _QUAD_SETTINGS)
-        self.prepare(batch)
+        self.prepare(batch, stroke_layers)
         capture = self._program("capture")
         quads = self._program("quads", stroke_layers)
         direct = self._program("draw", stroke_layers)

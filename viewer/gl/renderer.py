@@ -393,7 +393,7 @@ class Renderer:
                 else None
         # NB: made with the others: steady GL objects.
         batch.vertex_array(self.tubes.program)
-        self.pipeline.prepare(batch)
+        self.pipeline.prepare(batch, self.stroke_layers.layers if self.stroke_layers else 0)
         tubes = [i for i, p in enumerate(primitives) if p.tube > 0]
         if tubes:
             self._over = None
