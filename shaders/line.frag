@@ -32,7 +32,7 @@
 //           g_curve through `stroke_of_curve`, goes into the pixel's top-K list of keys in
 //           the r32ui layers of `stroke_layers` (largest first: the stroke drawn last on
 //           top; a stroke's larger coverage replaces its smaller one), resolved later by
-//           stroke_layers_resolve.frag.
+//           stroke_layers_resolve.frag; the depth written is 0 (the pixel holds strokes).
 
 flat in vec2 g_start;
 flat in vec2 g_end;
@@ -61,7 +61,7 @@ uniform float dash_gap;
 flat in float g_curve;
 // Per curve of the batch, its stroke's index (float, exact below 2^24), row-major.
 uniform sampler2D stroke_of_curve;
-layout(r32ui) coherent uniform uimage2DArray stroke_layers;
+layout(r32ui) uniform uimage2DArray stroke_layers;
 
 // Insert `key` into the pixel's list, kept in descending order across the layers: each
 // layer keeps the larger of what it held and what arrives, the smaller moves on down
@@ -125,6 +125,8 @@ void main() {
     int width = textureSize(stroke_of_curve, 0).x;
     uint stroke = uint(texelFetch(stroke_of_curve, ivec2(curve % width, curve / width), 0).r);
     insert_stroke_key(((stroke + 1u) << 8) | alpha);
+    // Marks the pixel for the resolve, which runs only where the depth is below 1.
+    gl_FragDepth = 0.0;
     return;
 #endif
     if (composite_over.a > 0.0)

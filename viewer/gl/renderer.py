@@ -536,7 +536,9 @@ class Renderer:
             if resolved is not None:
                 ctx.copy_framebuffer(resolved, target)
                 target = resolved
-            data = target.read(components=3, alignment=1)
+            # NB: RGBA is the framebuffer's own layout: read as it is, about half the time
+            # of GL packing RGB; PIL keeps RGB pixels in 4 bytes anyway.
+            data = target.read(components=4)
             check_gl_error(ctx, "after reading the image back")
         finally:
             # NB: rebind first: a deleted framebuffer left bound makes moderngl's next
@@ -546,7 +548,7 @@ class Renderer:
                 obj.release()
         # NB: GL's rows run bottom-up: the raw decoder reads them so (orientation -1), one
         # pass instead of a decode and a flip.
-        return Image.frombytes("RGB", (width, height), data, "raw", "RGB", 0, -1)
+        return Image.frombytes("RGB", (width, height), data, "raw", "RGBX", 0, -1)
 
     def _make_target(self, owned: list[Any], size: tuple[int, int], samples: int
                      ) -> tuple[Any, Any]:

@@ -11,9 +11,11 @@ How: every fragment of the one draw (``line.frag`` with ``STROKE_LAYERS``) makes
 ``(stroke index + 1) << 8 | round(255 · alpha)`` and inserts it into its pixel's list of
 the :data:`LAYERS` largest keys, one r32ui layer of a texture array each, with
 ``imageAtomicMax`` (a stroke drawn later has a larger key, and a stroke's larger coverage
-replaces its smaller one). The resolve (``stroke_layers_resolve.frag``) composites each
-pixel's list from the bottom up over the framebuffer, each stroke's colour from a table,
-and clears the list for the next frame. The result is that of the one-stroke-at-a-time
+replaces its smaller one), and writes depth 0. The resolve (``stroke_layers_resolve.frag``),
+one triangle over the view at depth 1 with the test GREATER, so that it runs only where a
+stroke wrote depth (the 2D frame's depth buffer holds 1), composites each pixel's list
+over the framebuffer, each stroke's colour from a table, puts the depth back to 1 and
+clears the list for the next frame. The result is that of the one-stroke-at-a-time
 passes (up to the framebuffer's 8-bit rounding, once instead of per stroke) wherever at
 most :data:`LAYERS` strokes cover a pixel; where more do, the bottom ones are dropped.
 
@@ -34,7 +36,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from viewer.gl.glsl import build_program
+from viewer.gl.glsl import build_program, set_uniforms
 from viewer.gl.lines import _write_masks
 
 __all__ = ["LAYERS", "StrokeLayers", "stroke_layers_available"]
@@ -46,6 +48,7 @@ LAYERS = 8
 #: Texture units: the batch's records are on 0 (viewer.gl.pipeline).
 _STROKE_OF_CURVE_UNIT = 1
 _STROKE_COLORS_UNIT = 2
+_STROKE_KEYS_UNIT = 3        # the layers again, as a sampler for the resolve's reads
 _IMAGE_UNIT = 0
 _TABLE_WIDTH = 4096
 _GL_SHADER_IMAGE_ACCESS_BARRIER_BIT = 0x00000020
@@ -109,8 +112,10 @@ class StrokeLayers:
         self._program = build_program(ctx, vertex="stroke_resolve.vert",
                                       fragment="stroke_layers_resolve.frag",
                                       defines={"STROKE_LAYERS": self.layers})
-        self._program["stroke_layers"].value = _IMAGE_UNIT
-        self._program["stroke_colors"].value = _STROKE_COLORS_UNIT
+        set_uniforms(self._program, {"stroke_layers": _IMAGE_UNIT,
+                                     "stroke_colors": _STROKE_COLORS_UNIT,
+                                     "resolve_depth": 1.0,
+                                     "stroke_keys": _STROKE_KEYS_UNIT})
         self._vao = ctx.vertex_array(self._program, [])
         self._image: Any = None
         self._stroke_of_curve: moderngl.Texture | None = None
@@ -137,22 +142,31 @@ class StrokeLayers:
         self._target(viewport)
         fbo = ctx.fbo
         self._image.bind_to_image(_IMAGE_UNIT, read=True, write=True)
+        self._image.use(_STROKE_KEYS_UNIT)
         self._stroke_of_curve.use(_STROKE_OF_CURVE_UNIT)
         self._stroke_colors.use(_STROKE_COLORS_UNIT)
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-        _write_masks(fbo, color=(False, False, False, False))
+        # The strokes write depth 0 where they reach (the 2D frame's depth buffer holds 1):
+        # the resolve runs there only.
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "1"
+        _write_masks(fbo, color=(False, False, False, False), depth=True)
         try:
             draw(self.uniforms())
         finally:
             _write_masks(fbo, color=(True, True, True, True))
             # NB: the resolve runs whatever happened, so the layers are clear again.
-            ctx.memory_barrier(_GL_SHADER_IMAGE_ACCESS_BARRIER_BIT)
+            # NB: all barriers: the resolve reads the layers through a sampler too.
+            ctx.memory_barrier()
+            ctx.depth_func = ">"
             ctx.enable(moderngl.BLEND)
             ctx.blend_equation = moderngl.FUNC_ADD
             ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
                               moderngl.ZERO, moderngl.ONE)
             self._vao.render(moderngl.TRIANGLES, vertices=3)
             ctx.memory_barrier(_GL_SHADER_IMAGE_ACCESS_BARRIER_BIT)
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
 
     def _tables(self, runs: Sequence[Any], curves: int) -> None:
@@ -169,7 +183,8 @@ class StrokeLayers:
 
     def _target(self, viewport: tuple[int, int]) -> None:
         """The layers, one r32ui texture-array layer each, at least the viewport's size,
-        zero (the resolve leaves them so)."""
+        zero (the resolve leaves them so); NEAREST, as an integer texture must be to be
+        sampled."""
         width, height = (int(v) for v in viewport)
         if self._image is not None:
             have = self._image.size[:2]
@@ -179,6 +194,7 @@ class StrokeLayers:
             width, height = max(width, have[0]), max(height, have[1])
         self._image = self.ctx.texture_array((width, height, self.layers), 1, dtype="u4")
         self._image.write(bytes(4 * width * height * self.layers))
+        self._image.filter = moderngl.NEAREST, moderngl.NEAREST
 
     def release(self) -> None:
         """Free the GL objects (idempotent)."""
