@@ -29,7 +29,8 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
   10⁴ curves × 8 keys (one colour, and a colour each), one curve of 10³, 10⁴, 10⁵ keys at
   3 px. With ``--many N``: N curves × 8 keys loaded from a file (``Scene.load``) and
   rendered, against ``np.load`` of the same keys, ``curve.sample(16)`` of each and a first
-  draw; then the warm frame. ``--api`` runs only these.
+  draw; then the warm frame. ``--api`` runs only these, and counts the pixels of the
+  pages of a colour per curve that more strokes cover than the stroke layers keep.
 
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
 grid over the view like glyphs on a page ("page"; also with a colour per curve), or
@@ -326,6 +327,53 @@ def public_api(repeat: int, sv: Splineview, mpl: Matplotlib,
     return lines
 
 
+def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int = 32
+                    ) -> list[str]:
+    """Issue 18 part 2's check of the stroke layers (viewer/gl/stroke_layers.py): on each
+    page of a colour per curve (and two of curves spanning the view), the pixels covered
+    by more strokes than the layers keep (``LAYERS``), counted with ``deepest`` layers (a
+    pixel with that many is counted as that many)."""
+    from viewer.document import Document
+    from viewer.gl.renderer import Renderer
+    from viewer.gl.stroke_layers import LAYERS, StrokeLayers
+
+    class Counting(StrokeLayers):
+        """Reads the layers back between the strokes and the resolve."""
+
+        depth: np.ndarray
+
+        def paint(self, runs, curves, viewport, draw) -> None:
+            def counted(uniforms) -> None:
+                draw(uniforms)
+                self.ctx.memory_barrier()
+                width, height = self._image.size[:2]
+                keys = np.frombuffer(self._image.read(), dtype=np.uint32).reshape(
+                    self.layers, height, width)[:, :viewport[1], :viewport[0]]
+                self.depth = (keys != 0).sum(axis=0)
+            super().paint(runs, curves, viewport, counted)
+
+    sv = Splineview()
+    renderer = Renderer(sv.ctx)
+    renderer.stroke_layers.release()
+    renderer.stroke_layers = counting = Counting(sv.ctx, layers=deepest)
+    lines = [f"| page, a colour per curve | pixels inked | most strokes over a pixel | "
+             f"pixels over {LAYERS} strokes |", "|---|---|---|---|"]
+    pages = [case for case in api_cases(sizes) if case[3] is not None]
+    rng = np.random.default_rng(18)
+    for n in (100, 1000):     # the stress case: every curve across the whole view
+        pages.append((f"{n} curves × 8 keys spanning the view, a colour each",
+                      page_keys(n, rng, True), 1.0,
+                      [f"#{int(c):06x}" for c in rng.integers(0, 1 << 24, n)]))
+    for label, keys, width, colors in pages:
+        scene = sv.scene(keys, width, colors)
+        renderer.render_image(scene, document=Document(scene))
+        depth = counting.depth
+        lines.append(f"| {label} | {(depth > 0).sum()} | {depth.max()} | "
+                     f"{(depth > LAYERS).sum()} |")
+    renderer.release()
+    return lines
+
+
 def many_curves(repeat: int, mpl: Matplotlib, count: int = 100_000) -> list[str]:
     """Issue 18 part 3: ``count`` curves × 8 keys, load + first picture (Scene.load of the
     file and viewer.render, against reading the same keys with np.load, sampling them with
@@ -370,6 +418,7 @@ def run(repeat: int, only_api: bool = False, many: int = 0) -> list[str]:
     lines = ["| case | splineview ms (min / median) | matplotlib Agg ms (min / median) | "
              "ratio of medians |", "|---|---|---|---|"]
     lines += public_api(repeat, sv, mpl)
+    lines += ["", *stroke_overlaps()]
     if many:
         lines += many_curves(repeat, mpl, many)
     if only_api:

@@ -4,7 +4,8 @@ does.
 The reference is the same :class:`viewer.gl.renderer.Renderer` with its stroke layers
 turned off: every run of a colour through :class:`viewer.gl.lines.StrokeCompositor`, a
 coverage pass and a resolve each, in the scene's order. Pages with heavy overlap: curves of
-a colour each crossing one another, translucent colours (where painter's order and "a
+a colour each crossing one another (and apart, like glyphs: those take one pass over the
+background instead), translucent colours (where painter's order and "a
 stroke blends once" both show), runs of one translucent colour whose curves cross (one
 stroke, blended once), mixed widths up to 9 px. No pixel is covered by more strokes than
 the layers keep, so the two agree everywhere to the framebuffer's rounding: the reference
@@ -64,7 +65,18 @@ def rainbow(count: int, alpha: str = "") -> list[str]:
     return [f"#{int(c):06x}{alpha}" for c in rng.integers(0, 1 << 24, count)]
 
 
+def glyphs(colors: list[str]) -> list[tuple[np.ndarray, str, float]]:
+    """Small curves in cells of a grid, apart like glyphs on a page (the one-pass path)."""
+    columns = 8
+    cell = np.array([SIZE[0] / columns, SIZE[1] / (-(-len(colors) // columns))])
+    rng = np.random.default_rng(len(colors))
+    return [((np.array([i % columns, i // columns]) + rng.uniform(0.2, 0.8, (6, 2))) * cell,
+             color, 1.5) for i, color in enumerate(colors)]
+
+
 PAGES = {
+    "glyphs": lambda: page(glyphs(rainbow(48))),
+    "translucent glyphs": lambda: page(glyphs(rainbow(48, "90"))),
     "a colour each": lambda: page(lattice(rainbow(16))),
     "translucent colours": lambda: page(lattice(rainbow(16, "80"))),
     "translucent runs": lambda: page(lattice(

@@ -36,7 +36,7 @@ from viewer.camera import orthographic, project_to_pixels, view_projection
 from viewer.document import Document
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
-from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px
+from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px, direct_blend_equation
 from viewer.gl.pipeline import CurvePipeline
 from viewer.gl.stroke_layers import StrokeLayers, stroke_layers_available
 from viewer.gl.surfaces import SurfaceRenderer
@@ -414,12 +414,21 @@ class Renderer:
                     for i, p in enumerate(primitives) if not p.tube > 0]
         halo = primitives[0].halo_of is not None
         if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None:
-            # A colour per curve: every run in one draw and one resolve.
+            # A colour per curve: every run in one draw, each curve's colour its record's.
             everything = StrokeRun(runs[0].color, None, 0, len(primitives), 0, batch.patches)
-            self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
+
+            def draw_all(extra: dict[str, Any], layers: int = 0) -> None:
                 self.pipeline.draw_run(batch, everything, mvp=mvp, viewport=viewport,
                                        tolerance_px=tolerance, uniforms={**uniforms, **extra},
-                                       stroke_layers=self.stroke_layers.layers)))
+                                       stroke_layers=layers)
+            if self._over is not None and _disjoint_runs(
+                    runs, primitives, self._over, 1.5 + float(self.pipeline.aa_margin_px),
+                    lambda: self._curve_pixel_boxes(primitives, mvp, viewport)):
+                self._stroke(runs[0].color, lambda m, composite_over=(0.0,) * 4: draw_all(
+                    {"min_coverage": m, "composite_over": composite_over}), depth_test=False)
+            else:
+                self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
+                    draw_all(extra, self.stroke_layers.layers)))
             self._over = None
             return
         pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
@@ -672,6 +681,36 @@ def _positions(primitives: Sequence[CurvePrimitive], changed: Iterable[int] | No
     if isinstance(changed, dict):
         return {where[i]: keys for i, keys in changed.items() if i in where}
     return [where[i] for i in changed if i in where]
+
+
+#: Pages of at most this many curves are checked for strokes that do not touch (every
+#: pair of runs compared): then one pass over the background paints them all.
+_DISJOINT_CURVES = 256
+
+
+def _disjoint_runs(runs: Sequence[StrokeRun], primitives: Sequence[CurvePrimitive],
+                   over: Sequence[float], margin: float, boxes: Any) -> bool:
+    """Whether ``runs`` paint what one stroke at a time would in one pass over ``over``
+    (the background, nothing drawn yet): their colours take one blend equation
+    (:func:`viewer.gl.lines.direct_blend_equation`) and the pixels each run can touch (its
+    curves' pixel boxes, ``boxes()``, grown by half their width plus ``margin``) are
+    apart from every other run's, so each pixel is reached by one run's capsules only (a
+    page of glyphs or contours, a colour each)."""
+    if len(primitives) > _DISJOINT_CURVES:
+        return False
+    equations = {direct_blend_equation(run.color, over) for run in runs}
+    if len(equations) != 1 or None in equations:
+        return False
+    pixels = boxes()
+    if np.isnan(pixels).any():
+        return False
+    starts = np.array([run.first_curve for run in runs])
+    reach = np.array([0.5 * p.style.width for p in primitives])[:, None] + margin
+    low = np.minimum.reduceat(pixels[:, :2] - reach, starts)
+    high = np.maximum.reduceat(pixels[:, 2:] + reach, starts)
+    apart = ((high[:, None] < low[None]) | (high[None] < low[:, None])).any(axis=2)
+    np.fill_diagonal(apart, True)
+    return bool(apart.all())
 
 
 def _stroke_color(primitive: Any) -> tuple[float, ...]:
