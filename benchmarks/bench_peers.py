@@ -340,7 +340,7 @@ def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int =
     class Counting(StrokeLayers):
         """Reads the layers back between the strokes and the resolve."""
 
-        depth: np.ndarray
+        depth: np.ndarray | None = None
 
         def paint(self, runs, curves, viewport, draw) -> None:
             def counted(uniforms) -> None:
@@ -366,8 +366,12 @@ def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int =
                       [f"#{int(c):06x}" for c in rng.integers(0, 1 << 24, n)]))
     for label, keys, width, colors in pages:
         scene = sv.scene(keys, width, colors)
+        counting.depth = None
         renderer.render_image(scene, document=Document(scene))
         depth = counting.depth
+        if depth is None:
+            lines.append(f"| {label} | | runs apart: one pass, no layers | 0 |")
+            continue
         lines.append(f"| {label} | {(depth > 0).sum()} | {depth.max()} | "
                      f"{(depth > LAYERS).sum()} |")
     renderer.release()

@@ -39,12 +39,17 @@ import numpy as np
 from viewer.gl.glsl import build_program, set_uniforms
 from viewer.gl.lines import _write_masks
 
-__all__ = ["LAYERS", "StrokeLayers", "stroke_layers_available"]
+__all__ = ["LAYERS", "MAX_BYTES", "StrokeLayers", "stroke_layers_available"]
 
-#: Strokes kept per pixel. NB: a pixel of a page of 1 px curves is covered by at most a
-#: few strokes (crossings of 2–3); 8 keeps every pixel of the benchmark pages exact
-#: (benchmarks/RESULTS-api.md counts them) for 8 × 4 bytes a pixel.
+#: Strokes kept per pixel, for 4 bytes a pixel each (8: 15 MB at 800×600). NB: on the
+#: benchmark pages no pixel has more than 2; 100 curves of 1 px each spanning the view
+#: put up to 9 over a pixel (10 pixels over 8), 1000 of them up to 32 (benchmarks/
+#: RESULTS-api.md: there 8 layers differ from one stroke at a time by up to 78/255 on 4 %
+#: of the pixels, 16 layers by 3/255, 4 layers already by 146/255 with 100 curves).
 LAYERS = 8
+#: The most memory the layers may take (bytes): a larger viewport (above 16 Mpixels with
+#: 8 layers) is drawn one stroke at a time instead.
+MAX_BYTES = 1 << 29
 #: Texture units: the batch's records are on 0 (viewer.gl.pipeline).
 _STROKE_OF_CURVE_UNIT = 1
 _STROKE_COLORS_UNIT = 2
@@ -122,6 +127,10 @@ class StrokeLayers:
         self._stroke_colors: moderngl.Texture | None = None
         self._runs: Sequence[Any] | None = None     # the runs the tables were made for
         self._curves = -1
+
+    def fits(self, viewport: tuple[int, int]) -> bool:
+        """Whether the layers for ``viewport`` stay within :data:`MAX_BYTES`."""
+        return 4 * self.layers * int(viewport[0]) * int(viewport[1]) <= MAX_BYTES
 
     def uniforms(self) -> dict[str, int]:
         """What the strokes' programs (line.frag with ``STROKE_LAYERS``) need set."""
