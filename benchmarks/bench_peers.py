@@ -29,8 +29,9 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
   10⁴ curves × 8 keys (one colour, and a colour each), one curve of 10³, 10⁴, 10⁵ keys at
   3 px. With ``--many N``: N curves × 8 keys loaded from a file (``Scene.load``) and
   rendered, against ``np.load`` of the same keys, ``curve.sample(16)`` of each and a first
-  draw; then the warm frame. ``--api`` runs only these, and counts the pixels of the
-  pages of a colour per curve that more strokes cover than the stroke layers keep.
+  draw; then the warm frame. ``--api`` runs only these, splits the warm call into its
+  steps (and clear + read back alone, the floor), and counts the pixels of the pages of a
+  colour per curve that more strokes cover than the stroke layers keep.
 
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
 grid over the view like glyphs on a page ("page"; also with a colour per curve), or
@@ -327,6 +328,71 @@ def public_api(repeat: int, sv: Splineview, mpl: Matplotlib,
     return lines
 
 
+def api_split(repeat: int, sizes: tuple[int, ...] = (100, 1000, 10_000)) -> list[str]:
+    """Where a warm ``np.asarray(viewer.render(scene))`` spends its time (medians, ms): the
+    same steps as ``render`` one by one — EGL binding, the document's check, the draw's
+    CPU side, ``ctx.finish()`` (llvmpipe's raster), the read-back, the PIL image and
+    ``np.asarray`` — and the floor of clearing and reading back alone."""
+    from PIL import Image
+
+    import viewer
+    from viewer.gl.context import current_egl_binding
+    from viewer.gl.renderer import _Offscreen
+
+    parts = ("whole call", "EGL", "document", "draw (CPU)", "finish (raster)", "read",
+             "PIL + asarray")
+    lines = [f"| case | {' | '.join(parts)} |", "|---" * (len(parts) + 1) + "|"]
+    offscreen = None
+    for label, keys, width, colors in api_cases(sizes):
+        scene = Splineview.scene(keys, width, colors)
+        np.asarray(viewer.render(scene))
+        offscreen = _Offscreen.get()
+        renderer, ctx = offscreen.renderer, offscreen.ctx
+        times: dict[str, list[float]] = {part: [] for part in parts}
+        for _ in range(max(repeat, 5)):
+            times["whole call"].append(timed(lambda scene=scene: np.asarray(
+                viewer.render(scene))) * 1e3)
+            steps = [time.perf_counter()]
+            restore = current_egl_binding()
+            with ctx:
+                steps.append(time.perf_counter())
+                document = offscreen.document(scene)
+                steps.append(time.perf_counter())
+                previous, target = ctx.detect_framebuffer(), renderer._target[1]
+                target.use()
+                renderer.draw(scene, scene.size, document=document, curves=document.curves())
+                steps.append(time.perf_counter())
+                ctx.finish()
+                steps.append(time.perf_counter())
+                data = target.read(components=4)
+                steps.append(time.perf_counter())
+                previous.use()
+            restore()
+            steps.append(time.perf_counter())
+            np.asarray(Image.frombytes("RGB", scene.size, data, "raw", "RGBX", 0, -1))
+            steps.append(time.perf_counter())
+            gaps = np.diff(steps) * 1e3
+            for part, value in zip(parts[1:], (gaps[0] + gaps[5], *gaps[1:5], gaps[6]),
+                                   strict=True):
+                times[part].append(value)
+        lines.append(f"| {label} | " + " | ".join(
+            f"{statistics.median(times[part]):.2f}" for part in parts) + " |")
+    ctx = offscreen.ctx
+    with ctx:
+        fbo = offscreen.renderer._target[1]
+        fbo.use()
+
+        def clear_read() -> None:
+            ctx.clear(1.0, 1.0, 1.0, 0.0, depth=1.0)
+            fbo.read(components=4)
+        clear_read()
+        floor = [timed(clear_read) * 1e3 for _ in range(max(repeat, 5) * 4)]
+        ctx.detect_framebuffer(0).use()
+    lines.append(f"| clear + read back alone, {SIZE[0]}×{SIZE[1]} | "
+                 f"{statistics.median(floor):.2f} | | | | | | |")
+    return lines
+
+
 def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int = 32
                     ) -> list[str]:
     """Issue 18 part 2's check of the stroke layers (viewer/gl/stroke_layers.py): on each
@@ -422,7 +488,7 @@ def run(repeat: int, only_api: bool = False, many: int = 0) -> list[str]:
     lines = ["| case | splineview ms (min / median) | matplotlib Agg ms (min / median) | "
              "ratio of medians |", "|---|---|---|---|"]
     lines += public_api(repeat, sv, mpl)
-    lines += ["", *stroke_overlaps()]
+    lines += ["", *api_split(repeat), "", *stroke_overlaps()]
     if many:
         lines += many_curves(repeat, mpl, many)
     if only_api:
