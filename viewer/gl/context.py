@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes
 from collections.abc import Callable
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -64,6 +65,27 @@ def _check_version(ctx: moderngl.Context, require: int, how: str) -> moderngl.Co
     return ctx
 
 
+_EGL: list[Any] = []
+
+
+def _egl_library() -> Any:
+    """libEGL with the prototypes :func:`current_egl_binding` calls, loaded once (None
+    where there is none). NB: once: ``viewer.render`` asks for the binding on every call."""
+    if not _EGL:
+        try:
+            egl = ctypes.CDLL("libEGL.so.1")
+        except OSError:
+            egl = None
+        if egl is not None:
+            for name in ("eglGetCurrentDisplay", "eglGetCurrentContext",
+                         "eglGetCurrentSurface"):
+                getattr(egl, name).restype = ctypes.c_void_p
+            egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+            egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        _EGL.append(egl)
+    return _EGL[0]
+
+
 def current_egl_binding() -> Callable[[], object]:
     """A function that makes the EGL context current now current again (no-op without one).
 
@@ -76,14 +98,9 @@ def current_egl_binding() -> Callable[[], object]:
     >>> restore = current_egl_binding()
     >>> restore()  # doctest: +SKIP
     """
-    try:
-        egl = ctypes.CDLL("libEGL.so.1")
-    except OSError:
+    egl = _egl_library()
+    if egl is None:
         return lambda: None
-    for name in ("eglGetCurrentDisplay", "eglGetCurrentContext", "eglGetCurrentSurface"):
-        getattr(egl, name).restype = ctypes.c_void_p
-    egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
-    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
     display, context = egl.eglGetCurrentDisplay(), egl.eglGetCurrentContext()
     draw, read = egl.eglGetCurrentSurface(0x3059), egl.eglGetCurrentSurface(0x305A)  # DRAW, READ
     if not context:
