@@ -398,7 +398,8 @@ def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int =
     """Issue 18 part 2's check of the stroke layers (viewer/gl/stroke_layers.py): on each
     page of a colour per curve (and two of curves spanning the view), the pixels covered
     by more strokes than the layers keep (``LAYERS``), counted with ``deepest`` layers (a
-    pixel with that many is counted as that many)."""
+    pixel with that many is counted as that many), and how far the picture with
+    ``LAYERS`` layers is from one stroke at a time's there."""
     from viewer.document import Document
     from viewer.gl.renderer import Renderer
     from viewer.gl.stroke_layers import LAYERS, StrokeLayers
@@ -423,7 +424,8 @@ def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int =
     renderer.stroke_layers.release()
     renderer.stroke_layers = counting = Counting(sv.ctx, layers=deepest)
     lines = [f"| page, a colour per curve | pixels inked | most strokes over a pixel | "
-             f"pixels over {LAYERS} strokes |", "|---|---|---|---|"]
+             f"pixels over {LAYERS} strokes | {LAYERS} layers against one stroke at a time: "
+             f"largest difference, pixels over 2/255 |", "|---|---|---|---|---|"]
     pages = [case for case in api_cases(sizes) if case[3] is not None]
     rng = np.random.default_rng(18)
     for n in (100, 1000):     # the stress case: every curve across the whole view
@@ -436,10 +438,19 @@ def stroke_overlaps(sizes: tuple[int, ...] = (100, 1000, 10_000), deepest: int =
         renderer.render_image(scene, document=Document(scene))
         depth = counting.depth
         if depth is None:
-            lines.append(f"| {label} | | runs apart: one pass, no layers | 0 |")
+            lines.append(f"| {label} | | runs apart: one pass, no layers | 0 | |")
             continue
+        pictures = []
+        for layers in (StrokeLayers(sv.ctx), None):
+            renderer.stroke_layers = layers
+            pictures.append(np.asarray(renderer.render_image(scene), dtype=np.int16))
+            if layers is not None:
+                layers.release()
+        renderer.stroke_layers = counting
+        difference = np.abs(pictures[0] - pictures[1]).max(axis=2)
         lines.append(f"| {label} | {(depth > 0).sum()} | {depth.max()} | "
-                     f"{(depth > LAYERS).sum()} |")
+                     f"{(depth > LAYERS).sum()} | {difference.max()}/255, "
+                     f"{(difference > 2).sum()} |")
     renderer.release()
     return lines
 
