@@ -93,7 +93,8 @@ def renderer(gl_ctx):
     renderer.release()
 
 
-def pictures(renderer: Renderer, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+def pictures(renderer: Renderer, scene: Scene, samples: int = 0
+             ) -> tuple[np.ndarray, np.ndarray]:
     """(the stroke layers', one stroke at a time) pictures of ``scene``, each the second
     frame (the first captures the quads)."""
     layers = renderer.stroke_layers
@@ -102,8 +103,9 @@ def pictures(renderer: Renderer, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         for used in (layers, None):
             renderer.stroke_layers = used
             document = Document(scene)
-            renderer.render_image(scene, document=document)
-            result.append(np.asarray(renderer.render_image(scene, document=document),
+            renderer.render_image(scene, document=document, samples=samples)
+            result.append(np.asarray(renderer.render_image(scene, document=document,
+                                                           samples=samples),
                                      dtype=np.int16))
     finally:
         renderer.stroke_layers = layers
@@ -133,6 +135,14 @@ def test_layers_paint_what_one_stroke_at_a_time_does(renderer, name):
     inked = (np.abs(reference - 255).max(axis=2) > 8).sum()
     assert 3000 < inked < 0.8 * SIZE[0] * SIZE[1]
     assert_same(name, ours, reference)
+
+
+def test_multisampled_pages_are_painted_one_stroke_at_a_time(renderer):
+    """The layers are per pixel, a multisampled target's coverage per sample: there the
+    strokes go one at a time (through the layers, samples of one stroke's pixels outside
+    its quad took its colour: 57 pixels off by up to 189/255 on this page)."""
+    ours, reference = pictures(renderer, PAGES["a colour each"](), samples=4)
+    assert_same("a colour each, 4 samples", ours, reference)
 
 
 def test_the_order_between_strokes_shows(renderer):

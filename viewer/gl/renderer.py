@@ -414,7 +414,7 @@ class Renderer:
                     for i, p in enumerate(primitives) if not p.tube > 0]
         halo = primitives[0].halo_of is not None
         if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None \
-                and self.stroke_layers.fits(viewport):
+                and self.stroke_layers.suits(viewport):
             # A colour per curve: every run in one draw, each curve's colour its record's.
             everything = StrokeRun(runs[0].color, None, 0, len(primitives), 0, batch.patches)
 

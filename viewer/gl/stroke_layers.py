@@ -128,9 +128,14 @@ class StrokeLayers:
         self._runs: Sequence[Any] | None = None     # the runs the tables were made for
         self._curves = -1
 
-    def fits(self, viewport: tuple[int, int]) -> bool:
-        """Whether the layers for ``viewport`` stay within :data:`MAX_BYTES`."""
-        return 4 * self.layers * int(viewport[0]) * int(viewport[1]) <= MAX_BYTES
+    def suits(self, viewport: tuple[int, int]) -> bool:
+        """Whether the bound framebuffer can be painted through the layers: single-sampled
+        (NB: multisampled, a stroke's samples outside another's quad took the other's
+        colour too — the layers are per pixel, the samples' depth per sample), and the
+        layers for ``viewport`` within :data:`MAX_BYTES`."""
+        fbo = self.ctx.fbo
+        return fbo is not None and fbo.samples == 0 and \
+            4 * self.layers * int(viewport[0]) * int(viewport[1]) <= MAX_BYTES
 
     def uniforms(self) -> dict[str, int]:
         """What the strokes' programs (line.frag with ``STROKE_LAYERS``) need set."""
