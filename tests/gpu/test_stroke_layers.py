@@ -139,8 +139,8 @@ def test_layers_paint_what_one_stroke_at_a_time_does(renderer, name):
 
 def test_multisampled_pages_are_painted_one_stroke_at_a_time(renderer):
     """The layers are per pixel, a multisampled target's coverage per sample: there the
-    strokes go one at a time (through the layers, samples of one stroke's pixels outside
-    its quad took its colour: 57 pixels off by up to 189/255 on this page)."""
+    strokes go one at a time (through the layers this page had 57 pixels off by up to
+    189/255)."""
     ours, reference = pictures(renderer, PAGES["a colour each"](), samples=4)
     assert_same("a colour each, 4 samples", ours, reference)
 

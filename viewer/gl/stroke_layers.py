@@ -130,9 +130,10 @@ class StrokeLayers:
 
     def suits(self, viewport: tuple[int, int]) -> bool:
         """Whether the bound framebuffer can be painted through the layers: single-sampled
-        (NB: multisampled, a stroke's samples outside another's quad took the other's
-        colour too — the layers are per pixel, the samples' depth per sample), and the
-        layers for ``viewport`` within :data:`MAX_BYTES`."""
+        (NB: the lists are per pixel, the depth marks per sample; on a 4-sample target the
+        picture differed from one stroke at a time along one curve of a test page, by up to
+        189/255, cause not found), and the layers for ``viewport`` within
+        :data:`MAX_BYTES`."""
         fbo = self.ctx.fbo
         return fbo is not None and fbo.samples == 0 and \
             4 * self.layers * int(viewport[0]) * int(viewport[1]) <= MAX_BYTES
