@@ -415,22 +415,11 @@ class Renderer:
         halo = primitives[0].halo_of is not None
         if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None \
                 and self.stroke_layers.suits(viewport):
-            # A colour per curve: every run in one draw, each curve's colour its record's.
-            everything = StrokeRun(runs[0].color, None, 0, len(primitives), 0, batch.patches)
-
-            def draw_all(extra: dict[str, Any], layers: int = 0) -> None:
-                self.pipeline.draw_run(batch, everything, mvp=mvp, viewport=viewport,
-                                       tolerance_px=tolerance, uniforms={**uniforms, **extra},
-                                       stroke_layers=layers)
-            if self._over is not None and _disjoint_runs(
-                    runs, primitives, self._over, 1.5 + float(self.pipeline.aa_margin_px),
-                    lambda: self._curve_pixel_boxes(primitives, mvp, viewport)):
-                self._stroke(runs[0].color, lambda m, composite_over=(0.0,) * 4: draw_all(
-                    {"min_coverage": m, "composite_over": composite_over}), depth_test=False)
-            else:
-                self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
-                    draw_all(extra, self.stroke_layers.layers)))
-            self._over = None
+            self._draw_colours(runs, primitives, mvp, viewport, lambda extra, layers=0: (
+                self.pipeline.draw_run(batch, StrokeRun(runs[0].color, None, 0, len(primitives),
+                                                        0, batch.patches),
+                                       mvp=mvp, viewport=viewport, tolerance_px=tolerance,
+                                       uniforms={**uniforms, **extra}, stroke_layers=layers)))
             return
         pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
         for run in runs:
@@ -455,6 +444,21 @@ class Renderer:
                 return _clip_box(part[:, :2].min(axis=0), part[:, 2:].max(axis=0), reach,
                                  viewport)
             stroke(run.color, draw, depth_test=depth, bounds=bounds)
+        self._over = None
+
+    def _draw_colours(self, runs: Sequence[StrokeRun], primitives: Sequence[CurvePrimitive],
+                      mvp: np.ndarray, viewport: tuple[int, int], draw_all: Any) -> None:
+        """Runs of a colour per curve (2D), all in one draw, ``draw_all(uniforms, layers)``,
+        each curve's colour its record's: in one pass over the background where their
+        pixels are apart (:func:`_disjoint_runs`), else through the stroke layers."""
+        if self._over is not None and _disjoint_runs(
+                runs, primitives, self._over, 1.5 + float(self.pipeline.aa_margin_px),
+                lambda: self._curve_pixel_boxes(primitives, mvp, viewport)):
+            self._stroke(runs[0].color, lambda m, composite_over=(0.0,) * 4: draw_all(
+                {"min_coverage": m, "composite_over": composite_over}), depth_test=False)
+        else:
+            self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
+                draw_all(extra, self.stroke_layers.layers)))
         self._over = None
 
     def _curve_pixel_boxes(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
