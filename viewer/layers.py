@@ -442,6 +442,10 @@ def check_representable(curves: Sequence[Any], view: View, *,
     _check_representable(curves, view, numbers)
 
 
+#: Curves no longer drawn that :class:`CheckedCurves` may hold before it lets them go.
+_STALE_CHECKED = 64
+
+
 class CheckedCurves:
     """Curve objects :func:`check_representable` accepted under one view, so that a window
     redrawing the same curves (all but the one being dragged) checks only the new ones.
@@ -468,9 +472,10 @@ class CheckedCurves:
         if key != self._view:
             self._view, self._curves = key, {}
         held = self._curves
-        if len(held) > 2 * max(len(curves), 1024):
-            # Mostly curves no longer drawn (each edit makes a new curve object): keep
-            # this frame's, now and then rather than every frame.
+        if len(held) > 2 * len(curves) + _STALE_CHECKED:
+            # Mostly curves no longer drawn (each edit, each scene rendered makes new curve
+            # objects, held here with all they cached): keep this frame's, now and then
+            # rather than every frame.
             held = self._curves = {id(c): c for c in curves if held.get(id(c)) is c}
         return [i for i, curve in enumerate(curves) if held.get(id(curve)) is not curve]
 

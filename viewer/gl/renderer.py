@@ -467,8 +467,9 @@ class Renderer:
         Bezier points, which holds the curve and its tessellation; NaN where a corner is
         behind the eye. The boxes in the scene are cached per curve object."""
         held = self._bezier_boxes
-        if len(held) > 2 * max(len(primitives), 1024):
-            # Mostly curves no longer drawn: keep this frame's.
+        if len(held) > 2 * len(primitives) + 64:
+            # Mostly curves no longer drawn (each edit, each scene rendered makes new
+            # curve objects, held here with all they cached): keep this frame's.
             held = self._bezier_boxes = {id(p.curve): held[id(p.curve)] for p in primitives
                                          if held.get(id(p.curve), (None,))[0] is p.curve}
         boxes = []
