@@ -476,6 +476,50 @@ def _sample_expansion(per_patch: int, dim: int) -> np.ndarray:
     return expand
 
 
+def _bezier_form(cu: np.ndarray, cv: np.ndarray, net: np.ndarray, weights: np.ndarray | None,
+                 first: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """Homogeneous Bezier patches ``(pu, pv, 4, 4, 4)`` of ``net`` under the operators
+    ``cu`` ``(pu, 4, rows)`` and ``cv`` ``(pv, 4, cols)``; ``first`` numbers the patches
+    in the errors (a window of a larger net).
+
+    Raises
+    ------
+    ValueError
+        A patch overflows float64, or has a Bezier weight <= 0 (named by patch).
+    """
+    rows, cols = net.shape[:2]
+    homogeneous = np.concatenate(
+        [
+            net * (1.0 if weights is None else weights[..., None]),
+            np.ones((rows, cols, 1)) if weights is None else weights[..., None],
+        ],
+        -1,
+    )
+    # B[i, j] = C_u[i] · net · C_v[j]ᵀ, all patches in two products. NB: subnormal
+    # products are harmless; an overflow is reported below, by the patch it reaches.
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
+        bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
+    if not np.all(np.isfinite(bezier)):
+        i, _, _, j, _ = (int(x) for x in np.argwhere(~np.isfinite(bezier))[0])
+        raise ValueError(f"net: the coordinates are too large: patch ({i + first[0]}, "
+                         f"{j + first[1]}) of the Bezier form overflows float64")
+    result = np.ascontiguousarray(bezier.transpose(0, 3, 1, 4, 2))
+    if weights is None:
+        # NB: the kinds' rows sum to one only to rounding; polynomial patches have weight
+        # one exactly, and their points were never multiplied by it.
+        result[..., 3] = 1.0
+    bad = np.argwhere(~(result[..., 3] > 0))
+    if bad.size:
+        i, j = (int(x) for x in bad[0][:2])
+        raise ValueError(
+            f"weights: patch ({i + first[0]}, {j + first[1]}) of the Bezier form has a weight "
+            "<= 0 (the kinds' end conditions extrapolate the weights); use other weights or "
+            "closed/open ends"
+        )
+    return result
+
+
 class Surface:
     """A bicubic spline surface: the tensor product of two curve kinds.
 
@@ -526,38 +570,106 @@ class Surface:
         self.net.setflags(write=False)
         if self.weights is not None:
             self.weights.setflags(write=False)
-        homogeneous = np.concatenate(
-            [
-                net_array * (1.0 if self.weights is None else self.weights[..., None]),
-                np.ones((rows, cols, 1)) if self.weights is None else self.weights[..., None],
-            ],
-            -1,
-        )
         cu, cv = self._operators
-        # B[i, j] = C_u[i] · net · C_v[j]ᵀ, all patches in two products. NB: subnormal
-        # products are harmless; an overflow is reported below, by the patch it reaches.
-        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-            half = np.tensordot(cu, homogeneous, axes=(2, 0))  # (pu, 4, cols, 4)
-            bezier = np.tensordot(half, cv, axes=(2, 2))  # (pu, 4, 4h, pv, 4)
-        if not np.all(np.isfinite(bezier)):
-            i, _, _, j, _ = (int(x) for x in np.argwhere(~np.isfinite(bezier))[0])
-            raise ValueError(f"net: the coordinates are too large: patch ({i}, {j}) of the "
-                             "Bezier form overflows float64")
-        self._homogeneous = np.ascontiguousarray(bezier.transpose(0, 3, 1, 4, 2))
-        if self.weights is None:
-            # NB: the kinds' rows sum to one only to rounding; polynomial patches have weight
-            # one exactly, and their points were never multiplied by it.
-            self._homogeneous[..., 3] = 1.0
-        wb = self._homogeneous[..., 3]
-        bad = np.argwhere(~(wb > 0))
-        if bad.size:
-            i, j = (int(x) for x in bad[0][:2])
-            raise ValueError(
-                f"weights: patch ({i}, {j}) of the Bezier form has a weight <= 0 (the kinds' "
-                "end conditions extrapolate the weights); use other weights or closed/open ends"
-            )
+        self._homogeneous = _bezier_form(cu, cv, net_array, self.weights)
         self._homogeneous.setflags(write=False)
         self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
+
+    def patches_touched(self, rows: ArrayLike, cols: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The patches whose Bezier form depends on net rows ``rows`` or columns ``cols``:
+        ``(patch indices along u, along v)``, sorted. Read off the operators' non-zero
+        entries, so each kind's own reach: a b-spline point touches at most 4 × 4 patches,
+        a Bezier point 1 or 2 per direction, a natural spline's (global) every one.
+
+        Examples
+        --------
+        >>> net = np.random.default_rng(0).random((32, 32, 3))
+        >>> [a.tolist() for a in Surface("b-spline", net).patches_touched([10], [0])]
+        [[8, 9, 10, 11], [0, 1]]
+        """
+        cu, cv = self._operators
+        return (np.flatnonzero((cu[:, :, np.asarray(rows, dtype=np.intp)] != 0).any(axis=(1, 2))),
+                np.flatnonzero((cv[:, :, np.asarray(cols, dtype=np.intp)] != 0).any(axis=(1, 2))))
+
+    def moved(self, net: ArrayLike, changed: ArrayLike, weights: ArrayLike | None = None
+              ) -> tuple[Surface, tuple[np.ndarray, np.ndarray]]:
+        """This surface with the net (and weights) replaced where ``changed`` says, only the
+        patches those points touch converted again (:meth:`patches_touched`).
+
+        Parameters
+        ----------
+        net : (rows, cols, 3)
+            The new net, of this one's shape; it differs from :attr:`net` (and ``weights``
+            from :attr:`weights`) only at the points ``changed`` lists.
+        changed : (k, 2) int
+            Net indices ``(i, j)`` of the points that moved.
+        weights : (rows, cols), optional
+            The new weights of a rational surface (None: unchanged).
+
+        Returns
+        -------
+        surface : Surface
+            Equal to ``Surface(kinds, net, ...)`` to rounding (the touched patches' sums run
+            over the net's window that reaches them, not the whole net).
+        touched : (patch indices along u, along v)
+            Every patch outside their product is this surface's, bit for bit.
+
+        Examples
+        --------
+        >>> net = np.random.default_rng(0).random((32, 32, 3))
+        >>> s = Surface("b-spline", net)
+        >>> net[10, 12] += 0.5
+        >>> moved, (tu, tv) = s.moved(net, [[10, 12]])
+        >>> np.allclose(moved.to_bezier(), Surface("b-spline", net).to_bezier(), atol=1e-15)
+        True
+        >>> len(tu) * len(tv), s.patches[0] * s.patches[1]
+        (16, 961)
+        """
+        net_array = _net_array(net)
+        if net_array.shape != self.net.shape:
+            raise ValueError(f"net: expected shape {self.net.shape} (this surface's), "
+                             f"got {net_array.shape}")
+        if weights is None:
+            new_weights = self.weights
+        elif self.weights is None:
+            raise ValueError("weights: this surface is not rational; build a new Surface")
+        else:
+            new_weights = _weight_array(weights, self.net.shape[:2])
+        where = np.asarray(changed, dtype=np.intp).reshape(-1, 2)
+        rows, cols = self.net.shape[:2]
+        if len(where) and not ((where >= 0).all() and (where[:, 0] < rows).all()
+                               and (where[:, 1] < cols).all()):
+            bad = where[~((where >= 0).all(axis=1) & (where[:, 0] < rows) & (where[:, 1] < cols))]
+            raise ValueError(f"changed: net index {bad[0].tolist()} is outside the "
+                             f"{rows} x {cols} net")
+        touched_u, touched_v = self.patches_touched(np.unique(where[:, 0]),
+                                                    np.unique(where[:, 1]))
+        cu, cv = self._operators
+        homogeneous = np.array(self._homogeneous)
+        if len(touched_u) and len(touched_v):
+            cu_t, cv_t = cu[touched_u], cv[touched_v]
+            # NB: only the net's window these patches read: rows and columns whose
+            # operator entries are not all zero.
+            window_u = np.flatnonzero((cu_t != 0).any(axis=(0, 1)))
+            window_v = np.flatnonzero((cv_t != 0).any(axis=(0, 1)))
+            part = _bezier_form(
+                cu_t[:, :, window_u], cv_t[:, :, window_v],
+                net_array[np.ix_(window_u, window_v)],
+                None if new_weights is None else new_weights[np.ix_(window_u, window_v)],
+                first=(int(touched_u[0]), int(touched_v[0])))
+            homogeneous[np.ix_(touched_u, touched_v)] = part
+        surface = object.__new__(Surface)
+        surface.kinds, surface.closed, surface.params = self.kinds, self.closed, self.params
+        surface._operators = self._operators
+        surface.weights = None if new_weights is None else np.array(new_weights)
+        surface.net = net_array
+        surface.net.setflags(write=False)
+        if surface.weights is not None:
+            surface.weights.setflags(write=False)
+        homogeneous.setflags(write=False)
+        surface._homogeneous = homogeneous
+        surface._scale = float(np.ptp(net_array.reshape(-1, 3), axis=0).max()) or 1.0
+        return surface, (touched_u, touched_v)
 
     # -- the data ---------------------------------------------------------------------------
 
@@ -605,6 +717,25 @@ class Surface:
     def bezier_weights(self) -> np.ndarray:
         """``(pu, pv, 4, 4)`` weights of the Bezier patches: all ones when not rational."""
         return np.array(self._homogeneous[..., 3])
+
+    def bezier_window(self, along_u: ArrayLike, along_v: ArrayLike
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """The Bezier points ``(a, b, 4, 4, 3)`` and weights ``(a, b, 4, 4)`` of the patches
+        ``along_u × along_v`` (patch indices), as :meth:`to_bezier` and
+        :meth:`bezier_weights` give them.
+
+        Examples
+        --------
+        >>> s = Surface("b-spline", np.random.default_rng(0).random((6, 6, 3)))
+        >>> points, _ = s.bezier_window([1], [0, 2])
+        >>> np.array_equal(points, s.to_bezier()[[1]][:, [0, 2]])
+        True
+        """
+        h = self._homogeneous[np.ix_(np.asarray(along_u, dtype=np.intp),
+                                     np.asarray(along_v, dtype=np.intp))]
+        if self.weights is None:
+            return h[..., :3].copy(), h[..., 3].copy()
+        return h[..., :3] / h[..., 3:], h[..., 3].copy()
 
     # -- evaluation -------------------------------------------------------------------------
 

@@ -85,6 +85,8 @@ __all__ = [
     "CURVATURE_COLORS",
     "SurfaceStyle",
     "SurfacePrimitive",
+    "SurfaceForm",
+    "surface_form",
     "surfaces_layer",
     "surface_nets_layer",
     "surface_seams_layer",
@@ -303,6 +305,13 @@ class SurfacePrimitive:
     style: SurfaceStyle
     index: int = 0
     name: str = ""
+    #: What the patches were made from (:func:`surface_form`): a back end keeps meshes by
+    #: it (None: a digest of the patches). ``changed`` lists the patches (flat indices)
+    #: that differ from those of the primitive keyed ``base`` (None: not known), so an
+    #: edit re-uploads those only.
+    key: bytes | None = None
+    base: bytes | None = None
+    changed: np.ndarray | None = None
 
 
 Primitive = CurvePrimitive | Polylines | Segments | Discs | Text | Rect | SurfacePrimitive
@@ -1604,6 +1613,141 @@ def _surface_specs(scene: Any) -> list[Any]:
     return list(getattr(scene, "surfaces", None) or [])
 
 
+@dataclass
+class SurfaceForm:
+    """A scene surface as Bezier patches, and what it was made from (:func:`surface_form`).
+
+    ``patches`` (N, 4, 4, 3) and ``weights`` (N, 4, 4) or None, read-only; ``key`` a digest
+    of what they were made from (net, weights, kinds, closed, parameters; the patches of a
+    patch set; the source and its curves); ``base`` the key of the form this one was
+    derived from by an edit and ``changed`` the flat indices of the patches that edit
+    converted again (None: made afresh); ``surfaces``: the :class:`splines.Surface` of a
+    net, else None (:meth:`SurfaceSpec.to_surfaces` makes them when asked).
+    """
+
+    patches: np.ndarray
+    weights: np.ndarray | None
+    key: bytes
+    base: bytes | None = None
+    changed: np.ndarray | None = None
+    surfaces: list[Any] | None = None
+
+
+class _SurfaceForms:
+    """The last Bezier form of each scene surface (by its place in ``scene.surfaces``) and
+    a copy of what it was made from. A frame compares the spec with that copy: unchanged,
+    the form is reused (a built surface is not rebuilt while its curves stay the same); a
+    net that differs at a few points converts only the patches they touch
+    (:meth:`splines.Surface.moved`: ≤ 4 × 4 of a b-spline net), a patch set the patches that
+    differ; anything else is made afresh."""
+
+    def __init__(self) -> None:
+        self._held: dict[int, tuple[Any, SurfaceForm]] = {}
+
+    def get(self, scene: Any, index: int, spec: Any) -> SurfaceForm:
+        import hashlib
+        import pickle
+
+        digest = hashlib.blake2b(digest_size=20)
+        if spec.source is not None:
+            sources = [scene.curves[i] for i in spec.source.get("curves", [])
+                       if isinstance(i, int) and 0 <= i < len(scene.curves)]
+            digest.update(pickle.dumps(("source", spec.source, sources)))
+            signature: Any = ("source",)
+        elif spec.patches is not None:
+            signature = ("patches", spec.patches.shape, spec.weights is None)
+        else:
+            signature = ("net", spec.kinds, spec.closed, repr(spec._parameters()),
+                         np.shape(spec.net), spec.weights is None)
+        digest.update(repr(signature).encode())
+        for array in (spec.net, spec.patches, spec.weights):
+            digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
+        key = digest.digest()
+        held = self._held.get(index)
+        if held is not None and held[1].key == key:
+            return held[1]
+        form = None
+        if held is not None and held[0][0] == signature and spec.source is None:
+            form = self._edited(scene, spec, held, key)
+        if form is None and signature[0] == "net":
+            surface = spec.to_surfaces(scene)[0]
+            form = SurfaceForm(surface.to_bezier().reshape(-1, 4, 4, 3),
+                               None if surface.weights is None
+                               else surface.bezier_weights().reshape(-1, 4, 4),
+                               key, surfaces=[surface])
+        elif form is None:
+            form = SurfaceForm(*spec.bezier_patches(scene), key)
+        for array in (form.patches, form.weights):
+            if array is not None:
+                array.setflags(write=False)
+        own = (signature, None if spec.net is None else spec.net.copy(),
+               None if spec.patches is None else spec.patches.copy(),
+               None if spec.weights is None else spec.weights.copy())
+        self._held[index] = (own, form)
+        return form
+
+    @staticmethod
+    def _edited(scene: Any, spec: Any, held: tuple, key: bytes) -> SurfaceForm | None:
+        """The held form with what changed converted again, or None when too much did."""
+        (_, net, patches, weights), old = held
+        if spec.net is not None:
+            moved = (spec.net != net).any(axis=-1)
+            if weights is not None:
+                moved |= spec.weights != weights
+            changed = np.argwhere(moved)
+            if not 0 < len(changed) <= max(4, moved.size // 8) or old.surfaces is None:
+                return None
+            surface, (along_u, along_v) = old.surfaces[0].moved(
+                spec.net, changed, None if weights is None else spec.weights)
+            points, bezier_weights = surface.bezier_window(along_u, along_v)
+            which = (along_u[:, None] * surface.patches[1] + along_v[None, :]).ravel()
+            new_patches = np.array(old.patches)
+            new_patches[which] = points.reshape(-1, 4, 4, 3)
+            new_weights = None
+            if old.weights is not None:
+                new_weights = np.array(old.weights)
+                new_weights[which] = bezier_weights.reshape(-1, 4, 4)
+            return SurfaceForm(new_patches, new_weights, key, old.key, which, [surface])
+        moved = (spec.patches != patches).any(axis=(1, 2, 3))
+        if weights is not None:
+            moved |= (spec.weights != weights).any(axis=(1, 2))
+        which = np.flatnonzero(moved)
+        if not 0 < len(which) <= max(4, len(moved) // 8):
+            return None
+        # NB: the checks of the changed patches only (the rest passed them before).
+        type(spec)(patches=spec.patches[which],
+                   weights=None if weights is None else spec.weights[which]).to_surfaces(scene)
+        return SurfaceForm(spec.patches.copy(), None if weights is None else spec.weights.copy(),
+                           key, old.key, which)
+
+
+_SURFACE_FORMS = _SurfaceForms()
+
+
+def surface_form(scene: Any, index: int) -> SurfaceForm:
+    """``scene.surfaces[index]`` as Bezier patches (:class:`SurfaceForm`), converted again
+    only as far as it changed since the last call for that place (see
+    :class:`_SurfaceForms`).
+
+    Raises
+    ------
+    ValueError
+        As :meth:`viewer.scene.SurfaceSpec.bezier_patches`.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene, SurfaceSpec
+    >>> net = np.random.default_rng(0).random((32, 32, 3))
+    >>> scene = Scene(surfaces=[SurfaceSpec("b-spline", net)])
+    >>> len(surface_form(scene, 0).patches)
+    961
+    >>> scene.surfaces[0].net[10, 12] += 0.5
+    >>> len(surface_form(scene, 0).changed)          # 4 x 4 patches converted again
+    16
+    """
+    return _SURFACE_FORMS.get(scene, index, scene.surfaces[index])
+
+
 class _SurfaceMemo:
     """Values derived from scene surfaces, kept by a digest of everything they depend on
     (the Bezier form, net, kinds, closed, parameters, source) and of what was asked:
@@ -1613,18 +1757,11 @@ class _SurfaceMemo:
 
     def __init__(self, size: int = 16) -> None:
         self.size = size
-        self._held: dict[bytes, Any] = {}
+        self._held: dict[tuple, Any] = {}
 
     def get(self, scene: Any, spec: Any, what: tuple, build: Callable[[], Any]) -> Any:
-        import hashlib
-
-        patches, weights = spec.bezier_patches(scene)
-        digest = hashlib.blake2b(digest_size=20)
-        for array in (patches, weights, getattr(spec, "net", None)):
-            digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
-        digest.update(repr((spec.kinds, spec.closed, spec._parameters(), spec.source,
-                            what)).encode())
-        key = digest.digest()
+        index = next(i for i, s in enumerate(scene.surfaces) if s is spec)
+        key = (surface_form(scene, index).key, what)
         found = self._held.get(key)
         if found is None:
             found = build()
@@ -1684,17 +1821,17 @@ def surface_style(scene: Any, spec: Any) -> SurfaceStyle:
 def surfaces_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                    ) -> Layer | None:
     """The scene's surfaces (``scene.surfaces``), opaque and depth-tested: each as its
-    Bezier patches (``spec.bezier_patches(scene)``) with its :func:`surface_style`."""
+    Bezier patches (:func:`surface_form`, what ``spec.bezier_patches(scene)`` gives,
+    converted again only where an edit changed them) with its :func:`surface_style`."""
     specs = _surface_specs(scene)
     if not specs:
         return None
     layer = Layer("surfaces", depth_test=True)
     for index, spec in enumerate(specs):
-        patches, weights = spec.bezier_patches(scene)
+        form = surface_form(scene, index)
         layer.primitives.append(SurfacePrimitive(
-            np.asarray(patches, dtype=np.float64),
-            None if weights is None else np.asarray(weights, dtype=np.float64),
-            surface_style(scene, spec), index, getattr(spec, "name", "") or ""))
+            form.patches, form.weights, surface_style(scene, spec), index,
+            getattr(spec, "name", "") or "", form.key, form.base, form.changed))
     return layer
 
 
@@ -1705,7 +1842,7 @@ def surface_nets_layer(scene: Any, curves: Sequence[Any], view: View, style: Ove
     (``spec.net``), or each patch's four of each for a patch set."""
     paths: list[np.ndarray] = []
     points: list[np.ndarray] = []
-    for spec in _surface_specs(scene):
+    for index, spec in enumerate(_surface_specs(scene)):
         if not (getattr(spec, "show_net", False)
                 or getattr(scene.overlays, "surface_net", False)):
             continue
@@ -1713,7 +1850,7 @@ def surface_nets_layer(scene: Any, curves: Sequence[Any], view: View, style: Ove
         if net is not None:
             nets = np.asarray(net, dtype=np.float64)[None]
         else:
-            nets = np.asarray(spec.bezier_patches(scene)[0], dtype=np.float64)
+            nets = surface_form(scene, index).patches
         paths.extend(nets.reshape(-1, nets.shape[2], 3))                   # rows along v
         paths.extend(nets.transpose(0, 2, 1, 3).reshape(-1, nets.shape[1], 3))  # along u
         points.append(np.unique(nets.reshape(-1, 3), axis=0))

@@ -116,6 +116,8 @@ class SurfaceMesh:
     index_data: np.ndarray | None = None
     extent: float = 0.0
     quantum: float = 0.0
+    #: Patches using each stored point (SurfaceRenderer._uses), made when first needed.
+    uses: np.ndarray | None = None
 
     def release(self) -> None:
         for vao in self.vaos.values():
@@ -316,22 +318,91 @@ class SurfaceRenderer:
         mesh.key = _digest(points, w)
         return True
 
+    def update_patches(self, mesh: SurfaceMesh, which: Any, patches: Any,
+                       weights: Any = None) -> bool:
+        """Rewrite in place the vertex records of patches ``which`` (flat indices) of
+        ``mesh`` from their new ``patches`` (len(which), 4, 4, 3) (and ``weights``), the
+        rest of the mesh untouched: True when that was possible, False (mesh unchanged)
+        when the copies of a point disagree now (a changed point that a patch outside
+        ``which`` shares, or two copies inside it that differ) or the points moved far from
+        the origin; then :meth:`update` or :meth:`upload` instead.
+
+        A point dragged in a 32 × 32 b-spline net touches 4 × 4 patches: their 256
+        records are snapped and compared, about 50 distinct points written.
+
+        Examples
+        --------
+        >>> surfaces.update_patches(mesh, [5, 6], moved_patches[[5, 6]])   # doctest: +SKIP
+        True
+        """
+        points, w = _validated(patches, weights)
+        which = np.asarray(which, dtype=np.intp).reshape(-1)
+        if (mesh.index_data is None or len(points) != len(which) or not len(which)
+                or which.min() < 0 or which.max() >= mesh.patches):
+            return False
+        if float(np.abs(points.reshape(-1, 3) - mesh.origin).max()) > 2.0 * mesh.extent:
+            return False            # NB: relative coordinates must stay small (float32)
+        rows = _snapped_rows(points, w, mesh.origin, mesh.quantum)
+        indices = mesh.index_data.reshape(-1, 16)[which].reshape(-1)
+        vertex, first, inverse = np.unique(indices, return_index=True, return_inverse=True)
+        values = rows[first]
+        if not (values[inverse.reshape(-1)] == rows).all():
+            return False
+        moved = (values != mesh.vertex_data[vertex]).any(axis=1)
+        if not moved.any():
+            return True
+        # A moved point that a patch outside ``which`` uses too would split from its copy.
+        owners = np.repeat(np.arange(len(which)), 16)
+        inside = np.bincount(np.unique(owners * mesh.points + indices) % mesh.points,
+                             minlength=mesh.points)
+        if (self._uses(mesh)[vertex[moved]] > inside[vertex[moved]]).any():
+            return False
+        mesh.vertex_data[vertex[moved]] = values[moved]
+        ids = vertex[moved]
+        breaks = np.flatnonzero(np.diff(ids) > 1) + 1
+        starts, ends = ids[np.r_[0, breaks]], ids[np.r_[breaks - 1, len(ids) - 1]] + 1
+        if len(starts) > 16:
+            starts, ends = starts[:1], ends[-1:]
+        for low, high in zip(starts.tolist(), ends.tolist(), strict=True):
+            mesh.vertices.write(mesh.vertex_data[low:high].tobytes(), offset=16 * low)
+        return True
+
+    @staticmethod
+    def _uses(mesh: SurfaceMesh) -> np.ndarray:
+        """How many patches of ``mesh`` use each stored point (made once per layout)."""
+        if mesh.uses is None:
+            owners = np.repeat(np.arange(mesh.patches), 16)
+            pairs = np.unique(owners * mesh.points + mesh.index_data.astype(np.int64))
+            mesh.uses = np.bincount(pairs % mesh.points, minlength=mesh.points)
+        return mesh.uses
+
     def mesh_for(self, primitive: SurfacePrimitive) -> SurfaceMesh:
-        """The uploaded mesh of ``primitive``'s patches, made once per content."""
-        points, w = _validated(primitive.patches, primitive.weights)
-        key = _digest(points, w)
+        """The uploaded mesh of ``primitive``'s patches, made once per content (its
+        ``key``, else a digest of the patches). A surface edited since the last frame has
+        its mesh edited in place: the ``changed`` patches' records only when the
+        primitive says which (:meth:`update_patches`), else every vertex record
+        (:meth:`update`) where the layout holds."""
+        key = primitive.key
+        if key is None:
+            points, w = _validated(primitive.patches, primitive.weights)
+            key = _digest(points, w)
         mesh = self._meshes.get(key)
         if mesh is None:
-            # The mesh this surface had last frame, edited in place where the layout holds.
             old = self._last.get(primitive.index)
             if old is not None and old.key in self._meshes and old.key not in self._drawn:
                 del self._meshes[old.key]
-                if self.update(old, points, w):
+                changed = primitive.changed
+                if changed is not None and primitive.base == old.key and self.update_patches(
+                        old, changed, primitive.patches[changed],
+                        None if primitive.weights is None else primitive.weights[changed]):
+                    mesh = old
+                elif self.update(old, *_validated(primitive.patches, primitive.weights)):
                     mesh = old
                 else:
                     self._meshes[old.key] = old
             if mesh is None:
-                mesh = self._upload(points, w, key)
+                mesh = self._upload(*_validated(primitive.patches, primitive.weights), key)
+            mesh.key = key
             self._meshes[key] = mesh
         self._drawn.add(key)
         self._last[primitive.index] = mesh
