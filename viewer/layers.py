@@ -90,6 +90,8 @@ __all__ = [
     "surfaces_layer",
     "surface_nets_layer",
     "surface_seams_layer",
+    "surface_normals_layer",
+    "surface_normals",
     "colorbar_layer",
 ]
 
@@ -1760,8 +1762,7 @@ class _SurfaceMemo:
         self._held: dict[tuple, Any] = {}
 
     def get(self, scene: Any, spec: Any, what: tuple, build: Callable[[], Any]) -> Any:
-        index = next(i for i, s in enumerate(scene.surfaces) if s is spec)
-        key = (surface_form(scene, index).key, what)
+        key = (surface_form(scene, _place(scene, spec)).key, what)
         found = self._held.get(key)
         if found is None:
             found = build()
@@ -1938,6 +1939,76 @@ def surface_seams_layer(scene: Any, curves: Sequence[Any], view: View, style: Ov
     return layer if layer.primitives else None
 
 
+#: The normals overlay's colour (none of the seams', isocurves' or nets'), and its width.
+NORMAL_COLOR: RGBA = (0.70, 0.20, 0.75, 1.0)
+NORMAL_WIDTH = 1.5
+#: About how many normals a surface shows at most (3 × 3 per patch, fewer on big ones).
+NORMALS_PER_SURFACE = 2000
+
+
+def surface_normals(scene: Any, spec: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(starts (n, 3), ends (n, 3))``: the unit normals of a scene surface as segments,
+    from the numpy reference (:meth:`splines.Surface.normal`, ``Su × Sv``) at ``k × k``
+    parameter-cell centres of every patch (k = 3, fewer where that would exceed
+    :data:`NORMALS_PER_SURFACE`), each 1/25 of the surface's size long. Kept per surface
+    contents (:class:`_SurfaceMemo`).
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene, SurfaceSpec
+    >>> x, y = np.mgrid[0:4, 0:4].astype(float)
+    >>> scene = Scene(surfaces=[SurfaceSpec(net=np.dstack([x, y, 0 * x]))])
+    >>> starts, ends = surface_normals(scene, scene.surfaces[0])
+    >>> len(starts), np.round(ends - starts, 12)[0].tolist()
+    (9, [0.0, 0.0, 0.12])
+    """
+    def build() -> tuple[np.ndarray, np.ndarray]:
+        surfaces = spec.to_surfaces(scene)
+        count = sum(int(np.prod(s.patches)) for s in surfaces)
+        k = int(max(1, min(3, np.sqrt(NORMALS_PER_SURFACE / max(count, 1)))))
+        cells = (np.arange(k) + 0.5) / k
+        starts, directions = [], []
+        for surface in surfaces:
+            pu, pv = surface.patches
+            u = (np.arange(pu)[:, None] + cells).ravel()
+            v = (np.arange(pv)[:, None] + cells).ravel()
+            uu, vv = np.meshgrid(u, v, indexing="ij")
+            starts.append(surface.evaluate(uu, vv).reshape(-1, 3))
+            directions.append(surface.normal(uu, vv).reshape(-1, 3))
+        points = surface_form(scene, _place(scene, spec)).patches.reshape(-1, 3)
+        length = float(np.ptp(points, axis=0).max()) / 25.0
+        start = np.concatenate(starts)
+        return start, start + length * np.concatenate(directions)
+
+    return _SURFACE_MEMO.get(scene, spec, ("normals",), build)
+
+
+def _place(scene: Any, spec: Any) -> int:
+    return next(i for i, s in enumerate(scene.surfaces) if s is spec)
+
+
+def surface_normals_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
+                          ) -> Layer | None:
+    """The normals of the surfaces that show theirs (``show_normals``): segments from the
+    surface along its unit normal (:func:`surface_normals`), in :data:`NORMAL_COLOR`,
+    depth-tested in 3D with their feet pulled toward the eye as the seams are (so the
+    surface they stand on does not hide them)."""
+    starts, ends = [], []
+    for spec in _surface_specs(scene):
+        if getattr(spec, "show_normals", False):
+            start, end = surface_normals(scene, spec)
+            starts.append(start)
+            ends.append(end)
+    if not starts:
+        return None
+    start, end = np.concatenate(starts), np.concatenate(ends)
+    if view.three_d:
+        start = start + style.seam_pull * _toward_eye(start, view.mvp)
+        end = end + style.seam_pull * _toward_eye(end, view.mvp)
+    return Layer("surface-normals", [Segments(start, end, Style(NORMAL_COLOR, NORMAL_WIDTH))],
+                 depth_test=view.three_d)
+
+
 def colorbar_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
                    ) -> Layer | None:
     """The colour bar of the first surface shaded by curvature: :data:`CURVATURE_COLORS`
@@ -1989,6 +2060,7 @@ SCENE_LAYERS: list[LayerFunction] = [
     continuity_markers_layer,
     surface_seams_layer,
     surface_nets_layer,
+    surface_normals_layer,
     axes_layer,
     legend_layer,
     colorbar_layer,

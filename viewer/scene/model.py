@@ -464,7 +464,7 @@ class CurveSpec:
 SURFACE_FIELDS = (
     "kind", "net", "patches", "closed", "weights", "tension", "bias", "continuity", "ends",
     "color", "name", "shading", "min_continuity", "source", "show_net", "isocurves",
-    "curvature_range",
+    "curvature_range", "show_normals",
 )  # fmt: skip
 #: The kind parameters a surface may carry (each goes to the direction(s) whose kind takes it).
 _SURFACE_PARAMETERS = ("tension", "bias", "continuity", "ends")
@@ -488,7 +488,8 @@ class SurfaceSpec:
     How it is drawn: ``color``, ``shading``, ``show_net`` (its control net as an overlay),
     ``isocurves`` ``(nu, nv)`` (isoparametric lines per patch; 0 none) and
     ``curvature_range`` ``(low, high)`` of the curvature modes' colour map (None:
-    automatic, :func:`viewer.layers.surface_style`).
+    automatic, :func:`viewer.layers.surface_style`), ``show_normals`` (unit normals as
+    short segments, :func:`viewer.layers.surface_normals_layer`).
 
     :meth:`bezier_patches` gives every form as the GPU's input, :meth:`to_surfaces` as
     :class:`splines.Surface` objects.
@@ -519,6 +520,7 @@ class SurfaceSpec:
     show_net: bool = False
     isocurves: tuple[int, int] = (0, 0)
     curvature_range: tuple[float, float] | None = None
+    show_normals: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.kind, str):

@@ -345,6 +345,7 @@ class SurfaceFile(Struct, forbid_unknown_fields=True, kw_only=True):
     isocurves: Maybe[tuple[_IsocurveCount, _IsocurveCount]] = UNSET
     # NB: null (or absent) is "automatic": the 1st to 99th percentile over the surface.
     curvature_range: Maybe[tuple[Finite, Finite] | None] = UNSET
+    show_normals: Maybe[bool] = UNSET
 
 
 # Struct names as JSON Schema shows them ($defs), and the words for "expected ... (a JSON
