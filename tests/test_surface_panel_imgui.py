@@ -89,3 +89,82 @@ def test_an_isocurve_count_typed_in_the_panel(editor, ui):
     ui.key(imgui.Key.enter)
     assert editor.scene.surfaces[0].isocurves == (0, 6)
     assert editor.undo() and editor.scene.surfaces[0].isocurves == (0, 0)
+
+
+def _slide(ui, name: str, fractions) -> None:
+    """Hold slider ``name`` and move across it to each fraction of its width, then let go."""
+    x0, y0, x1, y1 = ui.panel.widgets[name]
+    io = imgui.get_io()
+    y = (y0 + y1) / 2
+    io.add_mouse_pos_event(x0 + 2, y)
+    ui.frame()
+    io.add_mouse_button_event(0, True)
+    ui.frame()
+    for fraction in fractions:
+        io.add_mouse_pos_event(x0 + fraction * (x1 - x0), y)
+        ui.frame()
+    io.add_mouse_button_event(0, False)
+    ui.frames()
+
+
+def test_kind_parameters_are_sliders_one_undo_step_each():
+    import splines as sp
+
+    x, y = np.mgrid[0:5, 0:6].astype(float)
+    net = np.dstack([x, y, np.sin(x) * np.cos(y)])
+    editor = Editor(Scene(size=(640, 480), surfaces=[
+        SurfaceSpec(("cardinal", "kochanek-bartels"), net, tension=0.0)]))
+    ui = HeadlessPanel(editor)
+    try:
+        names = {name for name in ui.panel.widgets if name.startswith("surface:")}
+        # tension goes to both directions, bias and continuity to v's kind only
+        assert {"surface:tension", "surface:bias", "surface:continuity"} <= names
+        assert "surface:ends" not in names
+        _slide(ui, "surface:tension", (0.3, 0.55, 0.8))
+        spec = editor.scene.surfaces[0]
+        assert 0.3 < spec.tension <= 1.0
+        # what is drawn is the new tension's surface (both directions)
+        from viewer.layers import surface_form
+
+        expected = sp.Surface(("cardinal", "kochanek-bartels"), net,
+                              tension=spec.tension).to_bezier().reshape(-1, 4, 4, 3)
+        np.testing.assert_allclose(surface_form(editor.scene, 0).patches, expected, atol=1e-12)
+        _slide(ui, "surface:bias", (0.1,))
+        assert spec.bias < -0.5
+        assert editor.undo() and editor.scene.surfaces[0].bias == 0.0
+        assert editor.scene.surfaces[0].tension > 0.3           # bias's step only
+        assert editor.undo() and editor.scene.surfaces[0].tension == 0.0
+        assert not editor.modified
+    finally:
+        ui.close()
+
+
+def test_b_spline_ends_and_the_normals_box(editor, ui):
+    # u is an open b-spline direction, but v's catmull-rom takes ``ends`` too (natural or
+    # clamped): "open" would be refused, so it is not offered.
+    assert "surface:tension" not in ui.panel.widgets and "surface:ends" not in ui.panel.widgets
+    ui.click("surface:normals")
+    assert editor.scene.surfaces[0].show_normals
+    assert editor.undo() and not editor.scene.surfaces[0].show_normals
+    x, y = np.mgrid[0:5, 0:4].astype(float)
+    bspline = Editor(Scene(size=(640, 480), surfaces=[
+        SurfaceSpec(("b-spline", "bezier"), np.dstack([x, y, 0.1 * x * y]))]))
+    panel = HeadlessPanel(bspline)
+    try:
+        panel.click("surface:ends")
+        panel.click("surface:ends:open")
+        spec = bspline.scene.surfaces[0]
+        assert spec.ends == "open"
+        assert spec.to_surfaces()[0].patches == (2, 1)          # 5 rows, open: 2 patches
+        assert bspline.undo() and bspline.scene.surfaces[0].ends == "natural"
+    finally:
+        panel.close()
+
+
+def test_a_parameter_the_surface_cannot_take_is_refused():
+    x, y = np.mgrid[0:3, 0:4].astype(float)
+    editor = Editor(Scene(surfaces=[SurfaceSpec("b-spline", np.dstack([x, y, 0 * x]))]))
+    # 3 rows: too few for open ends (4 at least)
+    assert not editor.set_surface_field(0, "ends", "open")
+    assert editor.scene.surfaces[0].ends == "natural"
+    assert editor.status.startswith("refused: ") and not editor.modified

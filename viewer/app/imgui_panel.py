@@ -333,7 +333,8 @@ class Panel:
 
     def _surface(self, editor: Editor) -> None:
         """The active surface (:attr:`Editor.active_surface`): its form, kinds and closed
-        directions, its shading mode, and whether its net is shown (and so draggable)."""
+        directions, a net's kind parameters, its shading mode, isocurve counts, and whether
+        its net (and so draggable) and its normals are shown."""
         index = editor.active_surface
         if index is None:
             return
@@ -357,6 +358,8 @@ class Panel:
             closed_u, closed_v = ("closed" if c else "open" for c in spec.closed)
             imgui.text(f"u {closed_u}, v {closed_v}")
             self._track("surface:form")
+            if spec.patches is None:
+                self._surface_parameters(editor, index, spec)
         imgui.set_next_item_width(_ITEM_WIDTH)
         if imgui.begin_combo("shading", spec.shading):
             for mode in SHADINGS:
@@ -378,12 +381,47 @@ class Panel:
             self._track("surface:net")
             if changed:
                 editor.set_surface_field(index, "show_net", bool(shown))
+        changed, shown = imgui.checkbox("normals", bool(spec.show_normals))
+        self._track("surface:normals")
+        if changed:
+            editor.set_surface_field(index, "show_normals", bool(shown))
         pick = editor.surface_selection
         if pick is None or pick.surface != index:
             return
         imgui.text(f"point {list(pick.index)}")
         self._coordinates(editor, "net", surface_edit.net_point(editor.scene, pick),
                           editor.move_selected_net_point)
+
+    def _surface_parameters(self, editor: Editor, index: int, spec: Any) -> None:
+        """A net's kind parameters: a slider per parameter that a direction's kind takes,
+        labelled with the directions it applies to (one value serves both, as in the
+        file); ``ends`` of a b-spline direction. Each slider held is one undo step."""
+        for name in ("tension", "bias", "continuity"):
+            directions = ", ".join(d for d, kind in zip("uv", spec.kinds, strict=True)
+                                   if kind_info(kind).takes(name))
+            if not directions:
+                continue
+            low, high = PARAMETER_RANGES[name]
+            imgui.set_next_item_width(_ITEM_WIDTH)
+            changed, value = imgui.slider_float(f"{name} ({directions})##surface-{name}",
+                                                float(getattr(spec, name)), low, high, "%.2f")
+            self._track(f"surface:{name}")
+            gesture = self._gesture(editor, f"surface:{name}")
+            if changed:
+                editor.set_surface_field(index, name, value, gesture)
+            self._end_gesture(f"surface:{name}")
+        ends = [d for d, kind, closed in zip("uv", spec.kinds, spec.closed, strict=True)
+                if kind == "b-spline" and not closed]
+        # NB: one ``ends`` serves both directions: "open" only where no other kind takes it.
+        if ends and all(kind in ("b-spline", "bezier") for kind in spec.kinds):
+            imgui.set_next_item_width(_ITEM_WIDTH)
+            if imgui.begin_combo(f"ends ({', '.join(ends)})##surface-ends", spec.ends):
+                for choice in ("natural", "open"):
+                    if imgui.selectable(choice, choice == spec.ends)[0]:
+                        editor.set_surface_field(index, "ends", choice)
+                    self._track(f"surface:ends:{choice}")
+                imgui.end_combo()
+            self._track("surface:ends")
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):

@@ -553,9 +553,11 @@ class Editor:
         pick = self.surface_selection
         return pick.surface if pick is not None and pick.surface < len(self.scene.surfaces) else 0
 
-    def set_surface_field(self, index: int, name: str, value: Any) -> bool:
-        """Set ``shading``, ``show_net`` or ``isocurves`` of ``scene.surfaces[index]`` (one
-        undo step);
+    def set_surface_field(self, index: int, name: str, value: Any,
+                          gesture: Gesture | None = None) -> bool:
+        """Set ``shading``, ``show_net``, ``show_normals``, ``isocurves`` or a kind
+        parameter (``tension``, ``bias``, ``continuity``: clamped to their range; ``ends``)
+        of ``scene.surfaces[index]``: one undo step (per ``gesture``, a slider held);
         False when it already has that value or the value is refused (status says why).
 
         Examples
@@ -579,12 +581,29 @@ class Editor:
             if len(value) != 2 or not all(0 <= n <= MAX_ISOCURVES for n in value):
                 self.status = f"refused: isocurves are two counts in [0, {MAX_ISOCURVES}]"
                 return False
-        elif name not in ("shading", "show_net"):
+        elif name in ("tension", "bias", "continuity"):
+            low, high = operations.PARAMETER_RANGES[name]
+            if not np.isfinite(value):
+                return False
+            value = min(max(float(value), low), high)
+        elif name not in ("shading", "show_net", "show_normals", "ends"):
             raise ValueError(f"{name}: not a surface field the panel sets")
         if getattr(spec, name) == value:
             return False
-        self.history.commit(self.history.snapshot())
+        snapshot = gesture.snapshot if gesture is not None else self.history.snapshot()
+        before = getattr(spec, name)
         setattr(spec, name, value)
+        if name in ("tension", "bias", "continuity", "ends"):
+            try:
+                spec.to_surfaces(self.scene)
+            except ValueError as why:
+                setattr(spec, name, before)
+                self.status = f"refused: {why}"
+                return False
+        if gesture is None or not gesture.committed:
+            self.history.commit(snapshot)
+            if gesture is not None:
+                gesture.committed = True
         self.cache.update()     # NB: the document finds the change (a new revision)
         self.view_changed = True
         return True
