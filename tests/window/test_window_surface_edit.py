@@ -80,3 +80,61 @@ def test_drag_a_net_point_with_x_events_then_recovery_save_and_undo(tmp_path):
     finally:
         message = window.close()
     assert window.process.returncode == 0, message
+
+
+def test_a_built_surface_follows_its_curve_while_the_key_is_dragged(tmp_path):
+    """An extruded band (curve 0 along (0, 1.5, 0)) seen from straight above: while a key
+    of its curve is held and moved (real X events), the window's picture already shows
+    the band where the moved curve puts it; the saved scene has the key where the mouse
+    let go, and the surface is still built from it."""
+    need_display()
+    from viewer.scene import CurveSpec
+
+    eye, target = (1.5, 1.5, 10.0), (1.5, 1.5, 0.0)
+
+    def window_of(point):
+        return (round(SIZE[0] / 2 + (point[0] - target[0]) / PER_PIXEL),
+                round(SIZE[1] / 2 - (point[1] - target[1]) / PER_PIXEL))
+
+    keys = np.array([[0.0, 1.0], [1.5, 1.0], [3.0, 1.0], [4.5, 1.0]])
+    scene = Scene(size=SIZE, camera=Camera(mode="3d", eye=eye, target=target, up=(0, 1, 0),
+                                           fov=FOV),
+                  curves=[CurveSpec("catmull-rom", keys, color="#202020")],
+                  surfaces=[SurfaceSpec(source={"op": "extrude", "curves": [0],
+                                                "vector": [0.0, 1.5, 0.0]},
+                                        color="#2050e0")])
+    path = tmp_path / "scene.json"
+    scene.save(path)
+    window = XWindow(tmp_path, str(path))
+
+    def band(picture, point) -> bool:
+        x, y = window_of(point)
+        r, _, b = picture[y - 2:y + 3, x - 2:x + 3].reshape(-1, 3).mean(axis=0)
+        return b - r > 60
+
+    try:
+        before = window.screenshot()
+        below, above = (3.0, 0.75), (3.0, 2.25)
+        assert not band(before, below) and band(before, above)
+        start = window_of(keys[2])
+        end = (start[0], start[1] + 30)                   # 30 px down: 0.55 units
+        words = ["mousemove", "--window", window.window, *map(str, start), "mousedown", "1"]
+        for step in range(1, 7):
+            words += ["sleep", "0.05", "mousemove", "--window", window.window,
+                      str(start[0]), str(start[1] + 5 * step)]
+        window.xdotool(*words)
+        time.sleep(0.5)
+        held = window.screenshot()                        # the button is still down
+        window.xdotool("mouseup", "1")
+        # the band's near edge went down with the key (at x = 3 it spans y 0.45 .. 1.95)
+        assert band(held, below) and not band(held, above)
+        assert band(held, (0.6, 1.5)) and band(before, (0.6, 1.5))   # far from it: kept
+        assert window.save()["ok"]
+        saved = Scene.load(path)
+        np.testing.assert_allclose(saved.curves[0].points[2], [3.0, 1.0 - 30 * PER_PIXEL],
+                                   atol=1e-6)
+        np.testing.assert_array_equal(saved.curves[0].points[[0, 1, 3]], keys[[0, 1, 3]])
+        assert saved.surfaces[0].source == scene.surfaces[0].source
+    finally:
+        message = window.close()
+    assert window.process.returncode == 0, message
