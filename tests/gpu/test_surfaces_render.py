@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import splines as sp
 from tests.gpu import surface_models as models
 from viewer.camera import look_at, perspective
 from viewer.gl.renderer import Renderer
@@ -204,6 +205,30 @@ def test_torus_gaussian_curvature_colours(gl_ctx, surfaces):
                   SurfaceStyle(shading="gaussian", curvature_range=(low, high)), mvp)
     error = np.abs(_colors_at(image, points, mvp) - _false_color(K, low, high))
     # NB: a pixel's centre is up to half a pixel from the point: K's slope near the hole.
+    assert error.max() < 0.06, error.max()
+    assert error.mean() < 0.015
+
+
+def test_torus_mean_curvature_colours(gl_ctx, surfaces):
+    major, minor = 2.0, 0.5
+    patches, weights = models.torus(major, minor)
+    mvp = _view((0.0, -0.01, 30.0), (0.0, 0.0, 0.0), fov=11.0, up=(0, 1, 0))
+    phi, theta = (a.ravel() for a in np.meshgrid(np.linspace(0.35, np.pi - 0.35, 9),
+                                                 np.linspace(0, 2 * np.pi, 40, endpoint=False)))
+    rho = major + minor * np.cos(phi)
+    points = np.c_[rho * np.cos(theta), rho * np.sin(theta), minor * np.sin(phi)]
+    # |H| = (R + 2r cos φ) / (2r (R + r cos φ)); H > 0 where the normal points to the
+    # centres of curvature (the tube's inside). Which way Su × Sv points is the model's:
+    # read off one point of the numpy reference (the sign only).
+    patch = sp.Surface("bezier", patches[0], weights=weights[0])
+    at = patch.evaluate(0.5, 0.5)
+    core = np.r_[at[:2] * major / np.hypot(*at[:2]), 0.0]
+    inward = -np.sign(patch.normal(0.5, 0.5) @ (at - core))
+    H = inward * (major + 2 * minor * np.cos(phi)) / (2 * minor * rho)
+    low, high = sorted((inward * 0.5, inward * 1.5))
+    image = _draw(gl_ctx, surfaces, patches, weights,
+                  SurfaceStyle(shading="mean", curvature_range=(low, high)), mvp)
+    error = np.abs(_colors_at(image, points, mvp) - _false_color(H, low, high))
     assert error.max() < 0.06, error.max()
     assert error.mean() < 0.015
 
