@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 import splines as sp
-
 from viewer.app.editor import ALT, CTRL, LEFT
 from viewer.app.editor.constants import SNAP_PIXELS
 from viewer.app.editor.facade import Editor

@@ -117,7 +117,7 @@ def test_a_built_surface_follows_its_curve_while_the_key_is_dragged(tmp_path):
         below, above = (3.0, 0.75), (3.0, 2.25)
         assert not band(before, below) and band(before, above)
         start = window_of(keys[2])
-        end = (start[0], start[1] + 30)                   # 30 px down: 0.55 units
+        # 30 px down in 6 motions: 0.55 units
         words = ["mousemove", "--window", window.window, *map(str, start), "mousedown", "1"]
         for step in range(1, 7):
             words += ["sleep", "0.05", "mousemove", "--window", window.window,
