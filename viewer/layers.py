@@ -1657,10 +1657,10 @@ class _SurfaceForms:
             digest.update(pickle.dumps(("source", spec.source, sources)))
             signature: Any = ("source",)
         elif spec.patches is not None:
-            signature = ("patches", spec.patches.shape, spec.weights is None)
+            signature = ("patches", spec.patches.shape, np.shape(spec.weights))
         else:
             signature = ("net", spec.kinds, spec.closed, repr(spec._parameters()),
-                         np.shape(spec.net), spec.weights is None)
+                         np.shape(spec.net), np.shape(spec.weights))
         digest.update(repr(signature).encode())
         for array in (spec.net, spec.patches, spec.weights):
             digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
@@ -1762,7 +1762,20 @@ class _SurfaceMemo:
         self._held: dict[tuple, Any] = {}
 
     def get(self, scene: Any, spec: Any, what: tuple, build: Callable[[], Any]) -> Any:
-        key = (surface_form(scene, _place(scene, spec)).key, what)
+        place = _place(scene, spec)
+        if place is not None:
+            key = (surface_form(scene, place).key, what)
+        else:
+            # NB: a spec that is not one of the scene's (asked about on its own): by a digest
+            # of its Bezier form, made afresh.
+            import hashlib
+
+            digest = hashlib.blake2b(digest_size=20)
+            for array in (*spec.bezier_patches(scene), spec.net):
+                digest.update(b"-" if array is None else np.ascontiguousarray(array).tobytes())
+            digest.update(repr((spec.kinds, spec.closed, spec._parameters(), spec.source)
+                               ).encode())
+            key = (digest.digest(), what)
         found = self._held.get(key)
         if found is None:
             found = build()
@@ -1975,7 +1988,9 @@ def surface_normals(scene: Any, spec: Any) -> tuple[np.ndarray, np.ndarray]:
             uu, vv = np.meshgrid(u, v, indexing="ij")
             starts.append(surface.evaluate(uu, vv).reshape(-1, 3))
             directions.append(surface.normal(uu, vv).reshape(-1, 3))
-        points = surface_form(scene, _place(scene, spec)).patches.reshape(-1, 3)
+        place = _place(scene, spec)
+        points = (spec.bezier_patches(scene)[0] if place is None
+                  else surface_form(scene, place).patches).reshape(-1, 3)
         length = float(np.ptp(points, axis=0).max()) / 25.0
         start = np.concatenate(starts)
         return start, start + length * np.concatenate(directions)
@@ -1983,8 +1998,9 @@ def surface_normals(scene: Any, spec: Any) -> tuple[np.ndarray, np.ndarray]:
     return _SURFACE_MEMO.get(scene, spec, ("normals",), build)
 
 
-def _place(scene: Any, spec: Any) -> int:
-    return next(i for i, s in enumerate(scene.surfaces) if s is spec)
+def _place(scene: Any, spec: Any) -> int | None:
+    """Where ``spec`` is in ``scene.surfaces`` (by identity), or None."""
+    return next((i for i, s in enumerate(_surface_specs(scene)) if s is spec), None)
 
 
 def surface_normals_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle

@@ -188,3 +188,18 @@ def test_the_gpu_rewrites_only_the_touched_patches_records(renderer):
         np.testing.assert_array_equal(mesh.vertex_data[touched], after[touched])
     finally:
         fresh.release()
+
+
+def test_a_spec_asked_about_on_its_own_and_weights_of_another_shape():
+    from viewer.layers import surface_normals, surface_style
+
+    x, y = np.mgrid[0:4, 0:4].astype(float)
+    scene = Scene(surfaces=[SurfaceSpec(net=np.dstack([x, y, x * y]))])
+    alone = SurfaceSpec(net=np.dstack([x, y, x * y]), shading="gaussian")
+    low, high = surface_style(scene, alone).curvature_range       # not one of the scene's
+    assert low < high < 0                                         # K of z = xy is < 0
+    assert len(surface_normals(scene, alone)[0]) == 9
+    surface_form(scene, 0)
+    scene.surfaces[0].weights = np.ones((4, 5))                   # not the net's shape
+    with pytest.raises(ValueError, match=r"weights: expected shape \(4, 4\)"):
+        surface_form(scene, 0)
