@@ -16,7 +16,8 @@ raster alone (every frame draws everything again). Then, offscreen in this proce
 (EGL, the same size, no multisampling as the window), per frame: the layers alone
 (``build_layers`` with a net point moved: the CPU side of an edit, ``surface_form``
 included), a frame with nothing changed, a frame with a point moved (each ends with
-``ctx.finish()``); medians of ``--frames``.
+``ctx.finish()``); medians of ``--frames``; and the conversion alone, the whole net
+against ``splines.Surface.moved`` after one point moved, interleaved.
 
 Needs a display and xdotool:
 
@@ -234,6 +235,25 @@ def measure_offscreen(scene, grab, frames: int) -> dict[str, float]:
         ctx.release()
 
 
+def measure_conversion(size: int, repeat: int = 200) -> tuple[float, float]:
+    """Medians in µs, interleaved: a ``size`` × ``size`` B-spline net converted whole
+    (``splines.Surface``) and after one point moved (``Surface.moved``)."""
+    import splines as sp
+
+    net = bspline_net(size, float(size - 1))
+    surface = sp.Surface("b-spline", net)
+    whole, moved = [], []
+    for k in range(repeat):
+        net[size // 2, size // 2, 2] += 0.01 if k % 2 else -0.01
+        start = time.perf_counter()
+        sp.Surface("b-spline", net)
+        middle = time.perf_counter()
+        surface.moved(net, [[size // 2, size // 2]])
+        whole.append(middle - start)
+        moved.append(time.perf_counter() - middle)
+    return 1e6 * statistics.median(whole), 1e6 * statistics.median(moved)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=15.0)
@@ -256,6 +276,13 @@ def main() -> None:
         scene, grab = scene_of(which)
         for label, ms in measure_offscreen(scene, grab, args.frames).items():
             print(f"  offscreen: {label}: {ms:.1f} ms")
+        try:
+            size = 32 if which == "net 32" else 64
+            whole, moved = measure_conversion(size)
+            print(f"  conversion of the {size} × {size} net: whole {whole:.0f} µs, "
+                  f"after one point moved {moved:.0f} µs")
+        except AttributeError:
+            pass                # NB: code from before Surface.moved (--root)
 
 
 if __name__ == "__main__":
