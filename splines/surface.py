@@ -205,14 +205,22 @@ def _weight_array(weights: ArrayLike, shape: tuple[int, int]) -> np.ndarray:
     return array
 
 
-def _direction_params(kind: str, params: dict) -> dict:
+#: Parameters a surface may give each direction its own value of, as a pair ``(u, v)``.
+PER_DIRECTION = ("tension", "bias", "continuity", "ends")
+
+
+def _direction_params(kind: str, params: dict, direction: str) -> dict:
+    """The parameters of ``direction``'s kind: each that the kind takes, a pair's own half."""
     fields = kind_info(kind).fields
-    return {name: value for name, value in params.items() if name in fields}
+    half = "uv".index(direction)
+    return {name: value[half] if name in PER_DIRECTION and isinstance(value, (tuple, list))
+            and len(value) == 2 else value
+            for name, value in params.items() if name in fields}
 
 
 def _operator_for(direction: str, kind: str, count: int, closed: bool, params: dict):
     try:
-        return bezier_operator(kind, count, closed, **_direction_params(kind, params))
+        return bezier_operator(kind, count, closed, **_direction_params(kind, params, direction))
     except ValueError as error:
         what = "rows" if direction == "u" else "columns"
         message = str(error).removeprefix("points: ")
@@ -538,7 +546,8 @@ class Surface:
         Positive weights: a rational surface (homogeneous coordinates).
     **params
         The curve kinds' parameters (``tension``, ``bias``, ``continuity``, ``ends``;
-        ``alpha`` only 0): each goes to the direction(s) whose kind takes it.
+        ``alpha`` only 0): each goes to the direction(s) whose kind takes it; a pair
+        ``(u, v)`` gives each direction its own (``tension=(0.2, 0.7)``).
 
     Examples
     --------

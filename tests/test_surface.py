@@ -487,3 +487,22 @@ def test_a_small_patch_of_a_large_net_is_not_taken_for_a_degenerate_one():
     expected = np.dstack([-2 * p[..., 0] / s, -2 * p[..., 1] / s, np.ones_like(u)])
     expected /= np.linalg.norm(expected, axis=-1, keepdims=True)
     np.testing.assert_allclose(surface.normal(u, v), expected, atol=1e-9)
+
+
+def test_a_pair_gives_each_direction_its_own_parameter():
+    # S(u, v): u's curves down every column of the net with u's parameters, then v's
+    # curve through their points with v's (the curve classes themselves).
+    x, y = np.mgrid[0:5, 0:6].astype(float)
+    net = np.dstack([x, y, np.sin(x) * np.cos(y)])
+    surface = sp.Surface(("cardinal", "kochanek-bartels"), net, tension=(0.2, -0.6),
+                         bias=(0.9, 0.3))
+    for u, v in ((0.4, 0.7), (2.5, 4.2), (3.9, 1.1)):
+        columns = np.array([sp.CardinalSpline(net[:, j], tension=0.2).evaluate(u)
+                            for j in range(net.shape[1])])
+        expected = sp.KochanekBartelsSpline(columns, tension=-0.6, bias=0.3).evaluate(v)
+        np.testing.assert_allclose(surface.evaluate(u, v), expected, atol=1e-12)
+    # b-spline ends per direction: open along u, natural along v
+    both = sp.Surface("b-spline", net, ends=("open", "natural"))
+    assert both.patches == (2, 5)
+    with pytest.raises(ValueError, match=r"net: 6 columns along v \(catmull-rom\): ends"):
+        sp.Surface(("b-spline", "catmull-rom"), net, ends="open")

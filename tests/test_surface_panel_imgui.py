@@ -107,32 +107,39 @@ def _slide(ui, name: str, fractions) -> None:
     ui.frames()
 
 
-def test_kind_parameters_are_sliders_one_undo_step_each():
+def test_kind_parameters_are_sliders_per_direction_one_undo_step_each():
     import splines as sp
 
     x, y = np.mgrid[0:5, 0:6].astype(float)
     net = np.dstack([x, y, np.sin(x) * np.cos(y)])
-    editor = Editor(Scene(size=(640, 480), surfaces=[
-        SurfaceSpec(("cardinal", "kochanek-bartels"), net, tension=0.0)]))
+    kinds = ("cardinal", "kochanek-bartels")
+    editor = Editor(Scene(size=(640, 480), surfaces=[SurfaceSpec(kinds, net)]))
     ui = HeadlessPanel(editor)
     try:
         names = {name for name in ui.panel.widgets if name.startswith("surface:")}
-        # tension goes to both directions, bias and continuity to v's kind only
-        assert {"surface:tension", "surface:bias", "surface:continuity"} <= names
-        assert "surface:ends" not in names
-        _slide(ui, "surface:tension", (0.3, 0.55, 0.8))
+        # tension for both directions, bias and continuity for v's kind only
+        assert {"surface:tension:u", "surface:tension:v", "surface:bias:v",
+                "surface:continuity:v"} <= names
+        assert not {"surface:bias:u", "surface:ends:u", "surface:ends:v"} & names
+        _slide(ui, "surface:tension:u", (0.3, 0.55, 0.8))
         spec = editor.scene.surfaces[0]
-        assert 0.3 < spec.tension <= 1.0
-        # what is drawn is the new tension's surface (both directions)
+        tension_u, tension_v = spec.tension
+        assert 0.3 < tension_u <= 1.0 and tension_v == 0.0
+        # What is drawn: u's curves (down the net's columns) with u's tension, then v's
+        # curve through their points with v's: the curve classes themselves, at (u, v).
         from viewer.layers import surface_form
 
-        expected = sp.Surface(("cardinal", "kochanek-bartels"), net,
-                              tension=spec.tension).to_bezier().reshape(-1, 4, 4, 3)
-        np.testing.assert_allclose(surface_form(editor.scene, 0).patches, expected, atol=1e-12)
-        _slide(ui, "surface:bias", (0.1,))
-        assert spec.bias < -0.5
+        u, v = 1.3, 2.6
+        column_points = np.array([sp.CardinalSpline(net[:, j], tension=tension_u).evaluate(u)
+                                  for j in range(net.shape[1])])
+        expected = sp.KochanekBartelsSpline(column_points).evaluate(v)
+        patches = surface_form(editor.scene, 0).patches.reshape(4, 5, 4, 4, 3)
+        drawn = sp.Surface("bezier", patches[1, 2])          # the patch (1, 2) as drawn
+        np.testing.assert_allclose(drawn.evaluate(u - 1, v - 2), expected, atol=1e-12)
+        _slide(ui, "surface:bias:v", (0.1,))
+        assert spec.bias < -0.5                       # one value: only v's kind takes it
         assert editor.undo() and editor.scene.surfaces[0].bias == 0.0
-        assert editor.scene.surfaces[0].tension > 0.3           # bias's step only
+        assert editor.scene.surfaces[0].tension == (tension_u, 0.0)      # bias's step only
         assert editor.undo() and editor.scene.surfaces[0].tension == 0.0
         assert not editor.modified
     finally:
@@ -140,25 +147,18 @@ def test_kind_parameters_are_sliders_one_undo_step_each():
 
 
 def test_b_spline_ends_and_the_normals_box(editor, ui):
-    # u is an open b-spline direction, but v's catmull-rom takes ``ends`` too (natural or
-    # clamped): "open" would be refused, so it is not offered.
-    assert "surface:tension" not in ui.panel.widgets and "surface:ends" not in ui.panel.widgets
+    # u is an open b-spline direction; v (closed catmull-rom) keeps its natural ends.
+    assert "surface:tension:u" not in ui.panel.widgets
+    assert "surface:ends:v" not in ui.panel.widgets
+    ui.click("surface:ends:u")
+    ui.click("surface:ends:u:open")
+    spec = editor.scene.surfaces[0]
+    assert spec.ends == ("open", "natural")
+    assert spec.to_surfaces()[0].patches == (2, 4)       # 5 rows open: 2; 4 columns closed
     ui.click("surface:normals")
-    assert editor.scene.surfaces[0].show_normals
+    assert spec.show_normals
     assert editor.undo() and not editor.scene.surfaces[0].show_normals
-    x, y = np.mgrid[0:5, 0:4].astype(float)
-    bspline = Editor(Scene(size=(640, 480), surfaces=[
-        SurfaceSpec(("b-spline", "bezier"), np.dstack([x, y, 0.1 * x * y]))]))
-    panel = HeadlessPanel(bspline)
-    try:
-        panel.click("surface:ends")
-        panel.click("surface:ends:open")
-        spec = bspline.scene.surfaces[0]
-        assert spec.ends == "open"
-        assert spec.to_surfaces()[0].patches == (2, 1)          # 5 rows, open: 2 patches
-        assert bspline.undo() and bspline.scene.surfaces[0].ends == "natural"
-    finally:
-        panel.close()
+    assert editor.undo() and editor.scene.surfaces[0].ends == "natural"
 
 
 def test_a_parameter_the_surface_cannot_take_is_refused():

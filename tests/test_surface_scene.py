@@ -143,3 +143,27 @@ def test_a_scene_built_in_python_validates_its_surfaces():
     with pytest.raises(SceneError, match=r"<scene>: surfaces\[0\]\.weights\[1\]\[2\]: expected a "
                                          r"number > 0, got 0"):
         broken.validate()
+
+
+def test_kind_parameters_per_direction_in_files():
+    x, y = np.mgrid[0:5, 0:6].astype(float)
+    scene = Scene(surfaces=[SurfaceSpec(("cardinal", "b-spline"), np.dstack([x, y, x * y]),
+                                        tension=(0.25, 0.25), ends=["natural", "open"])])
+    spec = scene.surfaces[0]
+    assert spec.tension == 0.25 and spec.ends == ("natural", "open")   # equal halves: one
+    written = json.loads(scene.dumps())
+    jsonschema.validate(written, SCHEMA)
+    assert written["surfaces"][0]["tension"] == 0.25
+    assert written["surfaces"][0]["ends"] == ["natural", "open"]
+    again = Scene.loads(scene.dumps())
+    assert again == scene
+    assert again.surfaces[0].to_surfaces()[0].patches == (4, 3)       # v open: 6 - 3
+    document = copy.deepcopy(written)
+    document["surfaces"][0]["tension"] = [0.1, 0.2, 0.3]
+    with pytest.raises(SceneError, match=r"surfaces\[0\]\.tension"):
+        Scene.loads(json.dumps(document))
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(document, SCHEMA)
+    document["surfaces"][0]["tension"] = [0.1, "x"]
+    with pytest.raises(SceneError, match=r"surfaces\[0\]\.tension"):
+        Scene.loads(json.dumps(document))

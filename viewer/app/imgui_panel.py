@@ -393,35 +393,47 @@ class Panel:
                           editor.move_selected_net_point)
 
     def _surface_parameters(self, editor: Editor, index: int, spec: Any) -> None:
-        """A net's kind parameters: a slider per parameter that a direction's kind takes,
-        labelled with the directions it applies to (one value serves both, as in the
-        file); ``ends`` of a b-spline direction. Each slider held is one undo step."""
-        for name in ("tension", "bias", "continuity"):
-            directions = ", ".join(d for d, kind in zip("uv", spec.kinds, strict=True)
-                                   if kind_info(kind).takes(name))
-            if not directions:
-                continue
-            low, high = PARAMETER_RANGES[name]
-            imgui.set_next_item_width(_ITEM_WIDTH)
-            changed, value = imgui.slider_float(f"{name} ({directions})##surface-{name}",
-                                                float(getattr(spec, name)), low, high, "%.2f")
-            self._track(f"surface:{name}")
-            gesture = self._gesture(editor, f"surface:{name}")
-            if changed:
-                editor.set_surface_field(index, name, value, gesture)
-            self._end_gesture(f"surface:{name}")
-        ends = [d for d, kind, closed in zip("uv", spec.kinds, spec.closed, strict=True)
-                if kind == "b-spline" and not closed]
-        # NB: one ``ends`` serves both directions: "open" only where no other kind takes it.
-        if ends and all(kind in ("b-spline", "bezier") for kind in spec.kinds):
-            imgui.set_next_item_width(_ITEM_WIDTH)
-            if imgui.begin_combo(f"ends ({', '.join(ends)})##surface-ends", spec.ends):
-                for choice in ("natural", "open"):
-                    if imgui.selectable(choice, choice == spec.ends)[0]:
-                        editor.set_surface_field(index, "ends", choice)
-                    self._track(f"surface:ends:{choice}")
-                imgui.end_combo()
-            self._track("surface:ends")
+        """A net's kind parameters: a slider per direction whose kind takes the parameter
+        (``tension u``, ``tension v``: each its own value, a pair in the file once they
+        differ), and ``ends`` (natural / open) of an open b-spline direction. Each slider
+        held is one undo step."""
+        for name in ("tension", "bias", "continuity", "ends"):
+            value = getattr(spec, name)
+            pair = list(value) if isinstance(value, tuple) else [value, value]
+            takes = [kind_info(kind).takes(name) for kind in spec.kinds]
+
+            def chosen(half: int, new: Any, pair: list = pair, takes: list = takes) -> Any:
+                # NB: a parameter only one direction takes stays one value.
+                if not takes[1 - half]:
+                    return new
+                both = list(pair)
+                both[half] = new
+                return both
+
+            for half, (direction, kind) in enumerate(zip("uv", spec.kinds, strict=True)):
+                if not takes[half]:
+                    continue
+                tag = f"surface:{name}:{direction}"
+                imgui.set_next_item_width(_ITEM_WIDTH)
+                if name == "ends":
+                    if kind != "b-spline" or spec.closed[half]:
+                        continue
+                    if imgui.begin_combo(f"ends {direction}##{tag}", pair[half]):
+                        for choice in ("natural", "open"):
+                            if imgui.selectable(choice, choice == pair[half])[0]:
+                                editor.set_surface_field(index, name, chosen(half, choice))
+                            self._track(f"{tag}:{choice}")
+                        imgui.end_combo()
+                    self._track(tag)
+                    continue
+                low, high = PARAMETER_RANGES[name]
+                changed, slid = imgui.slider_float(f"{name} {direction}##{tag}",
+                                                   float(pair[half]), low, high, "%.2f")
+                self._track(tag)
+                gesture = self._gesture(editor, tag)
+                if changed:
+                    editor.set_surface_field(index, name, chosen(half, slid), gesture)
+                self._end_gesture(tag)
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):

@@ -485,6 +485,9 @@ class SurfaceSpec:
       ``vector``; sweep: the profile then the path, ``twist``; loft: ``kind``,
       ``closed``), rebuilt from those curves whenever it is asked for.
 
+    The kind parameters ``tension``, ``bias``, ``continuity`` and ``ends`` go to the
+    direction(s) whose kind takes them; a pair ``(u, v)`` gives each direction its own.
+
     How it is drawn: ``color``, ``shading``, ``show_net`` (its control net as an overlay),
     ``isocurves`` ``(nu, nv)`` (isoparametric lines per patch; 0 none) and
     ``curvature_range`` ``(low, high)`` of the curvature modes' colour map (None:
@@ -508,10 +511,10 @@ class SurfaceSpec:
     patches: np.ndarray | None = None
     closed: tuple[bool, bool] = (False, False)
     weights: np.ndarray | None = None
-    tension: float = 0.0
-    bias: float = 0.0
-    continuity: float = 0.0
-    ends: str = "natural"
+    tension: float | tuple[float, float] = 0.0
+    bias: float | tuple[float, float] = 0.0
+    continuity: float | tuple[float, float] = 0.0
+    ends: str | tuple[str, str] = "natural"
     color: str = "#c9a66b"
     name: str = ""
     shading: str = "lit"
@@ -527,6 +530,12 @@ class SurfaceSpec:
             self.kind = tuple(self.kind)
         self.closed = tuple(bool(c) for c in self.closed)
         self.isocurves = tuple(self.isocurves)
+        for name in _SURFACE_PARAMETERS:
+            value = getattr(self, name)
+            if isinstance(value, (list, tuple, np.ndarray)):
+                # NB: a pair (u, v) whose halves agree is the one value files had before.
+                pair = tuple(value.tolist() if isinstance(value, np.ndarray) else value)
+                setattr(self, name, pair[0] if len(pair) == 2 and pair[0] == pair[1] else pair)
         if self.curvature_range is not None:
             self.curvature_range = tuple(self.curvature_range)
         for name in ("net", "patches", "weights"):

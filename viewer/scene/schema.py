@@ -324,6 +324,15 @@ class SurfaceSourceFile(Struct, forbid_unknown_fields=True, kw_only=True):
     closed: Maybe[bool] = UNSET
 
 
+_SurfaceEnds = _choice(("natural", "open"), "end condition")
+
+
+def _uv(item: Any) -> Any:
+    """A pair ``[u, v]`` of ``item``. NB: a list of two, not a tuple: a tuple in a union
+    makes msgspec.inspect (the JSON Schema generator) segfault."""
+    return Annotated[list[item], Meta(min_length=2, max_length=2)]
+
+
 class SurfaceFile(Struct, forbid_unknown_fields=True, kw_only=True):
     """A bicubic surface: a control net, a patch set, or built from curves (``source``)."""
 
@@ -332,10 +341,11 @@ class SurfaceFile(Struct, forbid_unknown_fields=True, kw_only=True):
     patches: Maybe[Annotated[list[_Patch], Meta(min_length=1, extra={"items": "patches"})]] = UNSET
     closed: Maybe[tuple[bool, bool]] = UNSET
     weights: Maybe[list[list[_WeightItem]]] = UNSET
-    tension: Maybe[Finite] = UNSET
-    bias: Maybe[Finite] = UNSET
-    continuity: Maybe[Finite] = UNSET
-    ends: Maybe[_choice(("natural", "open"), "end condition")] = UNSET
+    # NB: one value for the direction(s) whose kind takes it, or a pair [u, v].
+    tension: Maybe[Finite | _uv(Finite)] = UNSET
+    bias: Maybe[Finite | _uv(Finite)] = UNSET
+    continuity: Maybe[Finite | _uv(Finite)] = UNSET
+    ends: Maybe[_SurfaceEnds | _uv(_SurfaceEnds)] = UNSET
     color: Maybe[Color] = UNSET
     name: Maybe[Name] = UNSET
     shading: Maybe[_choice(SHADINGS, "shading")] = UNSET

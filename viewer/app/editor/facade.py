@@ -556,8 +556,9 @@ class Editor:
     def set_surface_field(self, index: int, name: str, value: Any,
                           gesture: Gesture | None = None) -> bool:
         """Set ``shading``, ``show_net``, ``show_normals``, ``isocurves`` or a kind
-        parameter (``tension``, ``bias``, ``continuity``: clamped to their range; ``ends``)
-        of ``scene.surfaces[index]``: one undo step (per ``gesture``, a slider held);
+        parameter (``tension``, ``bias``, ``continuity``: clamped to their range; ``ends``;
+        one value or a pair (u, v)) of ``scene.surfaces[index]``: one undo step (per
+        ``gesture``, a slider held);
         False when it already has that value or the value is refused (status says why).
 
         Examples
@@ -582,10 +583,16 @@ class Editor:
                 self.status = f"refused: isocurves are two counts in [0, {MAX_ISOCURVES}]"
                 return False
         elif name in ("tension", "bias", "continuity"):
+            # NB: one value, or a pair (u, v): each direction its own.
             low, high = operations.PARAMETER_RANGES[name]
-            if not np.isfinite(value):
+            values = np.atleast_1d(np.asarray(value, dtype=float))
+            if not np.isfinite(values).all():
                 return False
-            value = min(max(float(value), low), high)
+            clamped = tuple(min(max(float(v), low), high) for v in values)
+            value = clamped[0] if len(clamped) == 1 or clamped[0] == clamped[1] else clamped
+        elif name == "ends" and not isinstance(value, str):
+            value = tuple(value)
+            value = value[0] if value[0] == value[1] else value
         elif name not in ("shading", "show_net", "show_normals", "ends"):
             raise ValueError(f"{name}: not a surface field the panel sets")
         if getattr(spec, name) == value:
