@@ -333,7 +333,8 @@ class Panel:
 
     def _surface(self, editor: Editor) -> None:
         """The active surface (:attr:`Editor.active_surface`): its form, kinds and closed
-        directions, its shading mode, and whether its net is shown (and so draggable)."""
+        directions, a net's kind parameters, its shading mode, isocurve counts, and whether
+        its net (and so draggable) and its normals are shown."""
         index = editor.active_surface
         if index is None:
             return
@@ -357,6 +358,8 @@ class Panel:
             closed_u, closed_v = ("closed" if c else "open" for c in spec.closed)
             imgui.text(f"u {closed_u}, v {closed_v}")
             self._track("surface:form")
+            if spec.patches is None:
+                self._surface_parameters(editor, index, spec)
         imgui.set_next_item_width(_ITEM_WIDTH)
         if imgui.begin_combo("shading", spec.shading):
             for mode in SHADINGS:
@@ -378,12 +381,59 @@ class Panel:
             self._track("surface:net")
             if changed:
                 editor.set_surface_field(index, "show_net", bool(shown))
+        changed, shown = imgui.checkbox("normals", bool(spec.show_normals))
+        self._track("surface:normals")
+        if changed:
+            editor.set_surface_field(index, "show_normals", bool(shown))
         pick = editor.surface_selection
         if pick is None or pick.surface != index:
             return
         imgui.text(f"point {list(pick.index)}")
         self._coordinates(editor, "net", surface_edit.net_point(editor.scene, pick),
                           editor.move_selected_net_point)
+
+    def _surface_parameters(self, editor: Editor, index: int, spec: Any) -> None:
+        """A net's kind parameters: a slider per direction whose kind takes the parameter
+        (``tension u``, ``tension v``: each its own value, a pair in the file once they
+        differ), and ``ends`` (natural / open) of an open b-spline direction. Each slider
+        held is one undo step."""
+        for name in ("tension", "bias", "continuity", "ends"):
+            value = getattr(spec, name)
+            pair = list(value) if isinstance(value, tuple) else [value, value]
+            takes = [kind_info(kind).takes(name) for kind in spec.kinds]
+
+            def chosen(half: int, new: Any, pair: list = pair, takes: list = takes) -> Any:
+                # NB: a parameter only one direction takes stays one value.
+                if not takes[1 - half]:
+                    return new
+                both = list(pair)
+                both[half] = new
+                return both
+
+            for half, (direction, kind) in enumerate(zip("uv", spec.kinds, strict=True)):
+                if not takes[half]:
+                    continue
+                tag = f"surface:{name}:{direction}"
+                imgui.set_next_item_width(_ITEM_WIDTH)
+                if name == "ends":
+                    if kind != "b-spline" or spec.closed[half]:
+                        continue
+                    if imgui.begin_combo(f"ends {direction}##{tag}", pair[half]):
+                        for choice in ("natural", "open"):
+                            if imgui.selectable(choice, choice == pair[half])[0]:
+                                editor.set_surface_field(index, name, chosen(half, choice))
+                            self._track(f"{tag}:{choice}")
+                        imgui.end_combo()
+                    self._track(tag)
+                    continue
+                low, high = PARAMETER_RANGES[name]
+                changed, slid = imgui.slider_float(f"{name} {direction}##{tag}",
+                                                   float(pair[half]), low, high, "%.2f")
+                self._track(tag)
+                gesture = self._gesture(editor, tag)
+                if changed:
+                    editor.set_surface_field(index, name, chosen(half, slid), gesture)
+                self._end_gesture(tag)
 
     def _overlays(self, editor: Editor) -> None:
         if not imgui.collapsing_header("Overlays###overlays"):

@@ -464,7 +464,7 @@ class CurveSpec:
 SURFACE_FIELDS = (
     "kind", "net", "patches", "closed", "weights", "tension", "bias", "continuity", "ends",
     "color", "name", "shading", "min_continuity", "source", "show_net", "isocurves",
-    "curvature_range",
+    "curvature_range", "show_normals",
 )  # fmt: skip
 #: The kind parameters a surface may carry (each goes to the direction(s) whose kind takes it).
 _SURFACE_PARAMETERS = ("tension", "bias", "continuity", "ends")
@@ -485,10 +485,14 @@ class SurfaceSpec:
       ``vector``; sweep: the profile then the path, ``twist``; loft: ``kind``,
       ``closed``), rebuilt from those curves whenever it is asked for.
 
+    The kind parameters ``tension``, ``bias``, ``continuity`` and ``ends`` go to the
+    direction(s) whose kind takes them; a pair ``(u, v)`` gives each direction its own.
+
     How it is drawn: ``color``, ``shading``, ``show_net`` (its control net as an overlay),
     ``isocurves`` ``(nu, nv)`` (isoparametric lines per patch; 0 none) and
     ``curvature_range`` ``(low, high)`` of the curvature modes' colour map (None:
-    automatic, :func:`viewer.layers.surface_style`).
+    automatic, :func:`viewer.layers.surface_style`), ``show_normals`` (unit normals as
+    short segments, :func:`viewer.layers.surface_normals_layer`).
 
     :meth:`bezier_patches` gives every form as the GPU's input, :meth:`to_surfaces` as
     :class:`splines.Surface` objects.
@@ -507,10 +511,10 @@ class SurfaceSpec:
     patches: np.ndarray | None = None
     closed: tuple[bool, bool] = (False, False)
     weights: np.ndarray | None = None
-    tension: float = 0.0
-    bias: float = 0.0
-    continuity: float = 0.0
-    ends: str = "natural"
+    tension: float | tuple[float, float] = 0.0
+    bias: float | tuple[float, float] = 0.0
+    continuity: float | tuple[float, float] = 0.0
+    ends: str | tuple[str, str] = "natural"
     color: str = "#c9a66b"
     name: str = ""
     shading: str = "lit"
@@ -519,12 +523,19 @@ class SurfaceSpec:
     show_net: bool = False
     isocurves: tuple[int, int] = (0, 0)
     curvature_range: tuple[float, float] | None = None
+    show_normals: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.kind, str):
             self.kind = tuple(self.kind)
         self.closed = tuple(bool(c) for c in self.closed)
         self.isocurves = tuple(self.isocurves)
+        for name in _SURFACE_PARAMETERS:
+            value = getattr(self, name)
+            if isinstance(value, (list, tuple, np.ndarray)):
+                # NB: a pair (u, v) whose halves agree is the one value files had before.
+                pair = tuple(value.tolist() if isinstance(value, np.ndarray) else value)
+                setattr(self, name, pair[0] if len(pair) == 2 and pair[0] == pair[1] else pair)
         if self.curvature_range is not None:
             self.curvature_range = tuple(self.curvature_range)
         for name in ("net", "patches", "weights"):
