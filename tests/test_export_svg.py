@@ -157,3 +157,20 @@ def test_write_svg_writes_the_same_text(tmp_path):
     target = tmp_path / "out.svg"
     write_svg(Scene.demo(), target)
     assert target.read_text(encoding="utf-8") == scene_to_svg(Scene.demo())
+
+
+def test_a_scene_of_surfaces_only_exports_with_automatic_overlays(tmp_path, shared_data):
+    """`splineview export teacup.bpt -o cup.svg`: no curves, control points and graph left
+    automatic — the size estimate must not multiply by an unresolved None (it raised a
+    TypeError), and the surface's net reaches the SVG as lines."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "cup.svg"
+    done = subprocess.run([sys.executable, "-m", "viewer", "export",
+                           str(shared_data / "teacup.bpt"), "-o", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    root = ET.fromstring(out.read_text())
+    assert root.tag.endswith("svg")
+    assert len(re.findall(r"<(?:path|polyline|line)\b", out.read_text())) > 0

@@ -409,7 +409,7 @@ def scene_to_svg(scene: Any, size: Sequence[int] | None = None) -> str:
     shown = scene.overlays
     estimate = SVG_BYTES_PER_KEY
     lengths = np.array([len(spec.points) for spec in scene.curves], dtype=np.int64)
-    automatic = None
+    automatic = np.zeros(len(lengths), dtype=bool)   # no curves: nothing automatic shown
     if scene.curves and (shown.control_points is None or shown.control_graph is None):
         automatic = keys_sparse(scene.curves, View(mvp, viewport, scene.camera.mode == "3d"),
                                 OverlayStyle())
