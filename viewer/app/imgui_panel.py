@@ -416,10 +416,12 @@ class Panel:
                 tag = f"surface:{name}:{direction}"
                 imgui.set_next_item_width(_ITEM_WIDTH)
                 if name == "ends":
-                    if kind != "b-spline" or spec.closed[half]:
+                    # NB: surfaces offer no "clamped" (it needs a tangent per row).
+                    choices = [e for e in kind_info(kind).ends if e != "clamped"]
+                    if len(choices) < 2 or spec.closed[half]:
                         continue
                     if imgui.begin_combo(f"ends {direction}##{tag}", pair[half]):
-                        for choice in ("natural", "open"):
+                        for choice in choices:
                             if imgui.selectable(choice, choice == pair[half])[0]:
                                 editor.set_surface_field(index, name, chosen(half, choice))
                             self._track(f"{tag}:{choice}")
