@@ -1379,9 +1379,7 @@ def _build(document: Any, built: Mapping[int, Any] | None = None) -> Scene:
         scene.camera = _camera(Camera(**_schema.given(given["camera"])))
     if "overlays" in given:
         scene.overlays = Overlays(**_schema.given(given["overlays"]))
-    built = built or {}
-    scene.curves = [_curve(curve, f"curves[{i}]", built.get(i))
-                    for i, curve in enumerate(document.curves)]
+    scene.curves = _curves(document.curves, built)
     total, most = sum(len(spec.points) for spec in scene.curves), limit("scene_points")
     if total > most:
         raise _limit_problem("curves", f"{total} points in all is more than the limit of "
@@ -1512,14 +1510,125 @@ def _curve(curve: Any, where: str, built: Any = None) -> CurveSpec:
         _timing_consistency(spec, curve)
     except (ValueError, ArithmeticError) as error:
         raise Problem(*_place_kind_error(where, str(error))) from None
-    if built is not None:
-        return spec
-    # NB: the curve built to validate the spec is kept for the first Document that reads
-    # the spec (viewer.document), which would otherwise build it again.
+    if built is None:
+        _keep_build(spec, curve)
+    return spec
+
+
+def _curves(documents: list[Any], built: Mapping[int, Any] | None) -> list[CurveSpec]:
+    """The curves of a decoded file. Curves of one kind, key count and scalar parameters
+    are checked and built together (:func:`_stacked_curves`); on any problem every curve
+    is read again on its own (:func:`_curve`), so the error is the first one in the file's
+    order, worded and located as one curve's check words it (``curves[8123].points[3]``)."""
+    if not built:
+        try:
+            specs = _stacked_curves(documents)
+        except (Problem, ValueError, ArithmeticError, TypeError):
+            specs = None
+        if specs is not None:
+            return specs
+    built = built or {}
+    return [_curve(curve, f"curves[{i}]", built.get(i)) for i, curve in enumerate(documents)]
+
+
+#: Kind fields a stacked group shares (part of the group's key, scalars only).
+_GROUP_FIELDS = ("closed", "ends", "tension", "bias", "continuity", "alpha")
+#: Fields of each curve of a stacked group, checked once per distinct value.
+_LOOK_FIELDS = ("color", "width", "name", "min_continuity", "ease_to", "ease_from")
+#: The CurveSpec of a curve that gives no field but its kind and points.
+_SPEC_DEFAULTS = {f.name: f.default for f in fields(CurveSpec)}
+#: Per file Struct type: the position of points, the positions and names of the group
+#: fields and of the look fields, and the positions of the fields the stacked path does
+#: not take (tangents, times: a curve giving one is read on its own).
+_STRUCT_LAYOUTS: dict[type, tuple[int, tuple, tuple, tuple]] = {}
+
+
+def _struct_layout(struct_type: type) -> tuple[int, tuple, tuple, tuple]:
+    layout = _STRUCT_LAYOUTS.get(struct_type)
+    if layout is None:
+        names = struct_type.__struct_fields__
+        layout = (names.index("points"),
+                  tuple((i, n) for i, n in enumerate(names) if n in _GROUP_FIELDS),
+                  tuple((i, n) for i, n in enumerate(names) if n in _LOOK_FIELDS),
+                  tuple(i for i, n in enumerate(names)
+                        if n not in _GROUP_FIELDS + _LOOK_FIELDS + ("points",)))
+        _STRUCT_LAYOUTS[struct_type] = layout
+    return layout
+
+
+def _stacked_curves(documents: list[Any]) -> list[CurveSpec] | None:
+    """:func:`_curve` of every curve, with the work done once per group of curves of one
+    kind, key count, dimension and scalar kind parameters: their keys stacked and checked
+    in one array, built by :func:`splines.batched.build_many`, each distinct colour and name
+    checked once. None when a curve gives a field this path does not check (tangents,
+    times, per-key parameters): the caller reads the curves one by one.
+
+    Raises
+    ------
+    Problem, ValueError, ArithmeticError, TypeError
+        Anything wrong; the caller reads the curves one by one to word it.
+    """
+    from splines.batched import build_many
+
+    unset = msgspec.UNSET
+    astuple = msgspec.structs.astuple
+    groups: dict[tuple, list[int]] = {}
+    values = [astuple(curve) for curve in documents]
+    specs: list[Any] = [None] * len(documents)
+    for index, curve in enumerate(documents):
+        points_at, group_fields, _, others = _struct_layout(type(curve))
+        given = values[index]
+        shared = tuple(given[i] for i, _ in group_fields)
+        if any(given[i] is not unset for i in others) or any(
+                isinstance(v, list | np.ndarray) for v in shared):
+            # Tangents, times, per-key parameters: this curve's own checks.
+            specs[index] = _curve(curve, f"curves[{index}]")
+            continue
+        points = given[points_at]
+        groups.setdefault((type(curve), len(points), len(points[0]), *shared), []).append(index)
+    most = limit("points")
+    checked: set[tuple[str, Any]] = set()
+    for key, members in groups.items():
+        struct_type, count = key[0], key[1]
+        points_at, group_fields, look_fields, _ = _struct_layout(struct_type)
+        if count > most:
+            return None
+        kind = struct_type.__struct_config__.tag
+        keys = np.array([values[i][points_at] for i in members], dtype=np.float64)
+        if keys.ndim != 3 or not np.isfinite(keys).all():
+            return None
+        first = values[members[0]]
+        shared = {name: first[i] for i, name in group_fields if first[i] is not unset}
+        template = {**_SPEC_DEFAULTS, "kind": kind, **shared}
+        _curve_consistency(CurveSpec(kind, keys[0], **shared), shared, f"curves[{members[0]}]")
+        curves = build_many(kind, keys, **{name: shared[name] for name in KIND_FIELDS[kind]
+                                           if name in shared})
+        for position, index in enumerate(members):
+            given = values[index]
+            looks = {name: given[i] for i, name in look_fields
+                     if given[i] is not unset and given[i] is not None}
+            if any(isinstance(value, list) for value in looks.values()):
+                # Per-joint eases: checked against the curve's joints, on its own.
+                specs[index] = _curve(documents[index], f"curves[{index}]")
+                continue
+            for name, value in looks.items():
+                if name in ("color", "name") and (name, value) not in checked:
+                    check = _color if name == "color" else _unicode
+                    check(value, f"curves[{index}].{name}")
+                    checked.add((name, value))
+            spec = CurveSpec.__new__(CurveSpec)
+            vars(spec).update(template, points=keys[position], **looks)
+            specs[index] = spec
+            _keep_build(spec, curves[position])
+    return specs
+
+
+def _keep_build(spec: CurveSpec, curve: Any) -> None:
+    """Keep the curve built to validate ``spec`` for the first Document that reads the
+    spec (:func:`kept_build`), which would otherwise build it again."""
     key = id(spec)
     _KEPT_BUILDS[key] = (weakref.ref(spec, lambda _, key=key: _KEPT_BUILDS.pop(key, None)),
                          dict(vars(spec)), curve)
-    return spec
 
 
 def _surfaces(documents: list[Any], scene: Scene) -> list[SurfaceSpec]:
