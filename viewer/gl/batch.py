@@ -189,6 +189,68 @@ def pack_keys(curve: Any, curve_index: int = 0, origin: np.ndarray | None = None
     return keys
 
 
+def pack_many(curves: Sequence[Any], curve_indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pack_keys` of curves of one topology and kind (:func:`_group_key`) at once,
+    each relative to its :func:`curve_origin`.
+
+    Returns
+    -------
+    keys : (m, k) structured array of :data:`KEY_DTYPE`
+        Row i is ``pack_keys(curves[i], curve_indices[i], origins[i])``.
+    origins : (m, 3) float64
+
+    Examples
+    --------
+    >>> import splines as sp
+    >>> curves = [sp.BSpline([[0, 0], [2, 2]]), sp.BSpline([[4, 0], [6, 2]])]
+    >>> keys, origins = pack_many(curves, np.arange(2))
+    >>> bool((keys[1] == pack_keys(curves[1], 1, origins[1])).all()), origins[1].tolist()
+    (True, [5.0, 1.0, 0.0])
+    """
+    first = curves[0]
+    key_points = np.stack([np.asarray(c.key_points, dtype=np.float64) for c in curves])
+    count, m, dim = key_points.shape
+    if dim not in (2, 3) or not np.isfinite(key_points).all():
+        raise ValueError("curve.key_points: not finite or not of dimension 2 or 3")
+    indices = np.asarray(curve_indices, dtype=np.int64)
+    if indices.size and not (0 <= indices.min() and indices.max() < MAX_CURVES):
+        raise ValueError(f"curve_index: expected 0..{MAX_CURVES - 1}")
+    points = np.stack([np.asarray(c.points, dtype=np.float64) for c in curves])
+    origins = np.zeros((count, 3))
+    if points.shape[1]:
+        origins[:, :dim] = 0.5 * (points.min(axis=1) + points.max(axis=1))
+    keys = np.zeros((count, m), dtype=KEY_DTYPE)
+    keys["position"][..., :dim] = key_points - origins[:, None, :dim]
+    kind_id, _, _ = kind_uniforms(first)
+    flags = np.repeat((2 * indices).astype(np.float64)[:, None], m, axis=1)
+    if kind_id in _TANGENTS_FROM_BUFFER:
+        explicit = np.stack([np.asarray(c.explicit_tangents, dtype=bool) for c in curves])
+        if explicit.shape != (count, m):
+            raise ValueError(f"curve.explicit_tangents: expected shape ({m},)")
+        if explicit.any():
+            tangents_in = np.stack([np.asarray(c.tangents_in) for c in curves])
+            tangents_out = np.stack([np.asarray(c.tangents_out) for c in curves])
+            keys["tangent_in"][..., :dim][explicit] = tangents_in[explicit]
+            keys["tangent_out"][..., :dim][explicit] = tangents_out[explicit]
+        flags += explicit
+        if REGISTRY[first.kind].per_key:
+            for column, name in enumerate(("tension", "bias", "continuity_parameter")):
+                keys["params"][..., column] = np.stack(
+                    [np.broadcast_to(getattr(c, name), (m,)) for c in curves])
+    keys["params"][..., 3] = flags
+    return keys, origins
+
+
+def _group_key(curve: Any) -> tuple:
+    """Curves with equal keys pack alike (:func:`pack_many`): one topology (so one patch
+    index pattern), one evaluation path, one dimension."""
+    return (_topology(curve), kind_uniforms(curve)[0], curve.points.shape[1:])
+
+
+#: Fewer curves than this of one group are packed one by one (:func:`pack_keys`).
+_GROUP_MIN = 16
+
+
 def _patch_indices(curve: Any) -> np.ndarray:
     indices = np.asarray(curve.patch_indices())
     m = len(curve.key_points)
@@ -439,26 +501,28 @@ class CurveBatch:
         slots = self._slots[:first]
         key_start = slots[-1].key_start + slots[-1].key_count if slots else 0
         patch_start = slots[-1].patch_start + slots[-1].segments if slots else 0
-        key_parts = [self._keys[:key_start]]
-        index_parts = [self._indices[:patch_start]]
-        for index in range(first, len(curves)):
-            curve = curves[index]
-            origin = curve_origin(curve.points)
-            packed = pack_keys(curve, index, origin)
-            indices = _patch_indices(curve) + key_start
-            slots.append(_Slot(key_start, len(packed), patch_start, int(curve.segments),
-                               _topology(curve), origin))
-            key_parts.append(packed)
-            index_parts.append(indices.astype(np.int32))
-            key_start += len(packed)
-            patch_start += int(curve.segments)
+        tail = curves[first:]
+        counts = np.fromiter((len(c.key_points) for c in tail), np.int64, len(tail))
+        segments = np.fromiter((int(c.segments) for c in tail), np.int64, len(tail))
+        key_starts = key_start + np.concatenate([[0], np.cumsum(counts)])
+        patch_starts = patch_start + np.concatenate([[0], np.cumsum(segments)])
+        keys = np.zeros(int(key_starts[-1]), dtype=KEY_DTYPE)
+        keys[:key_start] = self._keys[:key_start]
+        indices = np.empty((int(patch_starts[-1]), 4), dtype=np.int32)
+        indices[:patch_start] = self._indices[:patch_start]
+        origins = np.zeros((len(tail), 3))
+        topologies = [_topology(c) for c in tail]
+        self._pack_tail(tail, first, key_starts, patch_starts, keys, indices, origins)
+        slots += [_Slot(int(a), int(n), int(b), int(g), t, o) for a, n, b, g, t, o in zip(
+            key_starts[:-1].tolist(), counts.tolist(), patch_starts[:-1].tolist(),
+            segments.tolist(), topologies, origins, strict=True)]
+        key_start, patch_start = int(key_starts[-1]), int(patch_starts[-1])
         old_key_count, old_patch_count = len(self._keys), len(self._indices)
         first_key = slots[first].key_start if first < len(slots) else key_start
         first_patch = slots[first].patch_start if first < len(slots) else patch_start
         self._slots = slots
         self._mvp = None  # new origins: every matrix must be folded again
-        self._keys = np.concatenate(key_parts) if key_parts else self._keys[:0]
-        self._indices = np.ascontiguousarray(np.concatenate(index_parts), dtype=np.int32)
+        self._keys, self._indices = keys, indices
         self.patches = patch_start
         stamps = np.zeros(patch_start, dtype=np.int64)
         kept = min(first_patch, len(self.patch_stamps))
@@ -481,6 +545,45 @@ class CurveBatch:
             self.indices.write(data, offset=first_patch * 16)
             written += len(data)
         return written
+
+    def _pack_tail(self, tail: Sequence[Any], first: int, key_starts: np.ndarray,
+                   patch_starts: np.ndarray, keys: np.ndarray, indices: np.ndarray,
+                   origins: np.ndarray) -> None:
+        """Pack curves ``first..`` (``tail``) into ``keys`` and ``indices`` at their
+        starts, their origins into ``origins``: curves of one :func:`_group_key` together
+        (:func:`pack_many`, one patch index pattern), a small group's one by one."""
+        groups: dict[tuple, list[int]] = {}
+        for position, curve in enumerate(tail):
+            groups.setdefault(_group_key(curve), []).append(position)
+        for members in groups.values():
+            chosen = np.asarray(members)
+            try:
+                packed, group_origins = pack_many([tail[p] for p in members], first + chosen) \
+                    if len(members) >= _GROUP_MIN else (None, None)
+            except ValueError:      # the curve at fault named by its own packing, below
+                packed = None
+            if packed is None:
+                for position in members:
+                    self._pack_one(tail[position], first + position, key_starts[position],
+                                   patch_starts[position], keys, indices, origins[position])
+                continue
+            origins[chosen] = group_origins
+            width = packed.shape[1]
+            keys[(key_starts[chosen][:, None] + np.arange(width)).reshape(-1)] = \
+                packed.reshape(-1)
+            pattern = _patch_indices(tail[members[0]])
+            rows = (patch_starts[chosen][:, None] + np.arange(len(pattern))).reshape(-1)
+            indices[rows] = (pattern[None] + key_starts[chosen][:, None, None]).reshape(-1, 4)
+
+    def _pack_one(self, curve: Any, index: int, key_start: int, patch_start: int,
+                  keys: np.ndarray, indices: np.ndarray, origin: np.ndarray) -> None:
+        """Pack one curve into ``keys`` and ``indices`` at its place (its origin into
+        ``origin``)."""
+        origin[:] = curve_origin(curve.points)
+        packed = pack_keys(curve, index, origin)
+        keys[key_start: key_start + len(packed)] = packed
+        own = _patch_indices(curve)
+        indices[patch_start: patch_start + len(own)] = own + key_start
 
     def _replace_buffer(self, name: str, data: bytes) -> int:
         for vao in self._vaos.values():
