@@ -52,6 +52,8 @@ def _mixed(count: int = 60) -> str:
                  "name": f"c{index % 5}"} if index % 2 else {}
         curves.append(_curve_json(kind, keys[index], **fields, **looks))
     curves.append(_curve_json("hermite", keys[0], tangents=keys[1].tolist()))
+    curves.append(_curve_json("catmull-rom", keys[2], times=list(range(7)), ease_to=[0.5] * 7))
+    curves += [_curve_json("catmull-rom", keys[3], ease_from=0.25, min_continuity="C1")] * 20
     return _file(curves)
 
 

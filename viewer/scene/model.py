@@ -30,6 +30,7 @@ import codecs
 import contextlib
 import json
 import math
+import operator
 import os
 import re
 import stat
@@ -1532,26 +1533,37 @@ def _curves(documents: list[Any], built: Mapping[int, Any] | None) -> list[Curve
 
 
 #: Kind fields a stacked group shares (part of the group's key, scalars only).
-_GROUP_FIELDS = ("closed", "ends", "tension", "bias", "continuity", "alpha")
+#: (Eases: a number here; per joint, a list, the curve is read on its own.)
+_GROUP_FIELDS = ("closed", "ends", "tension", "bias", "continuity", "alpha", "ease_to",
+                 "ease_from")
 #: Fields of each curve of a stacked group, checked once per distinct value.
-_LOOK_FIELDS = ("color", "width", "name", "min_continuity", "ease_to", "ease_from")
+_LOOK_FIELDS = ("color", "width", "name", "min_continuity")
 #: The CurveSpec of a curve that gives no field but its kind and points.
 _SPEC_DEFAULTS = {f.name: f.default for f in fields(CurveSpec)}
-#: Per file Struct type: the position of points, the positions and names of the group
-#: fields and of the look fields, and the positions of the fields the stacked path does
-#: not take (tangents, times: a curve giving one is read on its own).
-_STRUCT_LAYOUTS: dict[type, tuple[int, tuple, tuple, tuple]] = {}
+#: Per file Struct type: the position of points, the names of the group fields and a
+#: getter of their values (a tuple), the positions and names of the look fields, and a
+#: getter of the fields the stacked path does not take (tangents, times: a curve giving
+#: one is read on its own) with their number.
+_STRUCT_LAYOUTS: dict[type, tuple] = {}
 
 
-def _struct_layout(struct_type: type) -> tuple[int, tuple, tuple, tuple]:
+def _getter(positions: Sequence[int]) -> Callable[[tuple], tuple]:
+    """A function of a tuple giving the tuple of its items at ``positions``."""
+    if len(positions) > 1:
+        return operator.itemgetter(*positions)
+    return lambda values: tuple(values[i] for i in positions)
+
+
+def _struct_layout(struct_type: type) -> tuple:
     layout = _STRUCT_LAYOUTS.get(struct_type)
     if layout is None:
         names = struct_type.__struct_fields__
-        layout = (names.index("points"),
-                  tuple((i, n) for i, n in enumerate(names) if n in _GROUP_FIELDS),
+        group = [i for i, n in enumerate(names) if n in _GROUP_FIELDS]
+        others = [i for i, n in enumerate(names)
+                  if n not in _GROUP_FIELDS + _LOOK_FIELDS + ("points",)]
+        layout = (names.index("points"), tuple(names[i] for i in group), _getter(group),
                   tuple((i, n) for i, n in enumerate(names) if n in _LOOK_FIELDS),
-                  tuple(i for i, n in enumerate(names)
-                        if n not in _GROUP_FIELDS + _LOOK_FIELDS + ("points",)))
+                  _getter(others), len(others))
         _STRUCT_LAYOUTS[struct_type] = layout
     return layout
 
@@ -1559,9 +1571,10 @@ def _struct_layout(struct_type: type) -> tuple[int, tuple, tuple, tuple]:
 def _stacked_curves(documents: list[Any]) -> list[CurveSpec] | None:
     """:func:`_curve` of every curve, with the work done once per group of curves of one
     kind, key count, dimension and scalar kind parameters: their keys stacked and checked
-    in one array, built by :func:`splines.batched.build_many`, each distinct colour and name
-    checked once. None when a curve gives a field this path does not check (tangents,
-    times, per-key parameters): the caller reads the curves one by one.
+    in one array, built by :func:`splines.batched.build_many`, each distinct colour
+    and name checked once. A curve that gives a field this path does not check (tangents,
+    times, per-key parameters) is read on its own (:func:`_curve`); None when the file's
+    curves should all be (a key count over the limit, a value not finite).
 
     Raises
     ------
@@ -1576,46 +1589,42 @@ def _stacked_curves(documents: list[Any]) -> list[CurveSpec] | None:
     values = [astuple(curve) for curve in documents]
     specs: list[Any] = [None] * len(documents)
     for index, curve in enumerate(documents):
-        points_at, group_fields, _, others = _struct_layout(type(curve))
+        points_at, _, group_of, _, others_of, others = _struct_layout(type(curve))
         given = values[index]
-        shared = tuple(given[i] for i, _ in group_fields)
-        if any(given[i] is not unset for i in others) or any(
-                isinstance(v, list | np.ndarray) for v in shared):
+        try:
+            if others_of(given).count(unset) != others:
+                raise TypeError
+            points = given[points_at]
+            # NB: a per-key parameter (a list) is no dict key: TypeError too.
+            groups.setdefault((type(curve), len(points), len(points[0]), group_of(given)),
+                              []).append(index)
+        except TypeError:
             # Tangents, times, per-key parameters: this curve's own checks.
             specs[index] = _curve(curve, f"curves[{index}]")
-            continue
-        points = given[points_at]
-        groups.setdefault((type(curve), len(points), len(points[0]), *shared), []).append(index)
     most = limit("points")
-    checked: set[tuple[str, Any]] = set()
-    for key, members in groups.items():
-        struct_type, count = key[0], key[1]
-        points_at, group_fields, look_fields, _ = _struct_layout(struct_type)
+    for (struct_type, count, _, group_values), members in groups.items():
+        points_at, group_names, _, look_fields, _, _ = _struct_layout(struct_type)
         if count > most:
             return None
         kind = struct_type.__struct_config__.tag
         keys = np.array([values[i][points_at] for i in members], dtype=np.float64)
         if keys.ndim != 3 or not np.isfinite(keys).all():
             return None
-        first = values[members[0]]
-        shared = {name: first[i] for i, name in group_fields if first[i] is not unset}
+        shared = {name: value for name, value in zip(group_names, group_values, strict=True)
+                  if value is not unset}
         template = {**_SPEC_DEFAULTS, "kind": kind, **shared}
         _curve_consistency(CurveSpec(kind, keys[0], **shared), shared, f"curves[{members[0]}]")
         curves = build_many(kind, keys, **{name: shared[name] for name in KIND_FIELDS[kind]
                                            if name in shared})
+        for i, name in look_fields:
+            if name in ("color", "name"):   # each distinct value once
+                check = _color if name == "color" else _unicode
+                for value in {values[index][i] for index in members} - {unset, None}:
+                    check(value, f"curves[{members[0]}].{name}")
         for position, index in enumerate(members):
             given = values[index]
             looks = {name: given[i] for i, name in look_fields
                      if given[i] is not unset and given[i] is not None}
-            if any(isinstance(value, list) for value in looks.values()):
-                # Per-joint eases: checked against the curve's joints, on its own.
-                specs[index] = _curve(documents[index], f"curves[{index}]")
-                continue
-            for name, value in looks.items():
-                if name in ("color", "name") and (name, value) not in checked:
-                    check = _color if name == "color" else _unicode
-                    check(value, f"curves[{index}].{name}")
-                    checked.add((name, value))
             spec = CurveSpec.__new__(CurveSpec)
             vars(spec).update(template, points=keys[position], **looks)
             specs[index] = spec
