@@ -107,3 +107,50 @@ def test_a_non_finite_curve_in_a_group_is_named_by_its_own_packing(gl_ctx):
             batch.sync(curves, [CurveStyle(BLUE, 1.0)] * len(curves))
     finally:
         batch.release()
+
+
+def test_styles_and_stroke_runs_of_many_curves(gl_ctx):
+    """Every curve's colour, kind uniforms, width and dashes in its record, and runs where
+    consecutive curves share colour and dashes, as the scene's order gives them."""
+    import itertools
+
+    from viewer.gl.batch import kind_uniforms
+
+    curves = _mixed_curves(2)
+    rng = np.random.default_rng(4)
+    palette = [(1.0, 0.0, 0.0, 1.0), (0.0, 0.5, 0.0, 0.5), BLUE]
+    dashes = [None, (4.0, 2.0)]
+    styles = []
+    for _ in range(len(curves)):
+        if not styles or rng.uniform() < 0.3:
+            look = (palette[rng.integers(3)], dashes[rng.integers(2)], float(rng.integers(1, 4)))
+        styles.append(CurveStyle(look[0], look[2], look[1]))
+    batch = CurveBatch(gl_ctx)
+    try:
+        for turn in range(2):      # a fresh batch, then the same curves restyled
+            stamps = batch.patch_stamps.copy()
+            batch.sync(curves, styles)
+            if turn:    # the patches of the curves whose look changed have new stamps
+                differ = np.array([a != b for a, b in zip(styles, styles[::-1], strict=True)])
+                moved = batch.patch_stamps != stamps
+                for index in range(len(curves)):
+                    start, count = batch.slot(index)
+                    assert moved[start:start + count].all() == differ[index]
+            expected, start, patch = [], 0, 0
+            for (color, dash), group in itertools.groupby(
+                    zip(styles, curves, strict=True), key=lambda sc: (sc[0].color, sc[0].dash)):
+                members = list(group)
+                patches = sum(c.segments for _, c in members)
+                expected.append((color, dash, start, len(members), patch, patches))
+                start, patch = start + len(members), patch + patches
+            assert [(r.color, r.dash, r.first_curve, r.curves, r.first_patch, r.patches)
+                    for r in batch.runs] == expected
+            for index, (curve, style) in enumerate(zip(curves, styles, strict=True)):
+                record = batch._records[index]
+                assert tuple(record[4]) == tuple(np.float32(style.color))
+                assert tuple(record[5]) == tuple(np.float32((*kind_uniforms(curve),
+                                                             style.width)))
+                assert tuple(record[6]) == tuple(np.float32((*(style.dash or (0, 0)), 0, 0)))
+            styles = styles[::-1]
+    finally:
+        batch.release()

@@ -315,6 +315,35 @@ class StrokeRun:
     patches: int
 
 
+def _style_rows(curves: Sequence[Any], styles: Sequence[CurveStyle]
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Texels 4, 5 and 6 of every curve's record (colour; kind id, s, α, width; dashes)."""
+    colors = np.array([style.color for style in styles], dtype=np.float32)
+    shapes = np.array([(*kind_uniforms(curve), float(style.width))
+                       for curve, style in zip(curves, styles, strict=True)], dtype=np.float32)
+    dashes = np.zeros((len(styles), 4), dtype=np.float32)
+    dashed = [i for i, style in enumerate(styles) if style.dash is not None]
+    if dashed:
+        dashes[dashed, :2] = [tuple(float(d) for d in styles[i].dash) for i in dashed]
+    return colors, shapes, dashes
+
+
+def _stroke_runs(styles: Sequence[CurveStyle], slots: Sequence[_Slot]) -> list[StrokeRun]:
+    """The stroke runs of curves with ``styles`` laid out in ``slots``, from arrays: a run
+    starts where (colour, dash) changes."""
+    looks: dict[tuple, int] = {}
+    ids = np.fromiter((looks.setdefault((style.color, style.dash), len(looks))
+                       for style in styles), np.int64, len(styles))
+    segments = np.fromiter((slot.segments for slot in slots), np.int64, len(slots))
+    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+    stops = np.r_[starts[1:], len(ids)]
+    patch_starts = np.r_[0, np.cumsum(segments)]
+    first_patch = slots[0].patch_start if slots else 0
+    return [StrokeRun(styles[a].color, styles[a].dash, a, b - a,
+                      first_patch + int(patch_starts[a]), int(patch_starts[b] - patch_starts[a]))
+            for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
+
+
 @dataclass
 class _Slot:
     key_start: int
@@ -606,7 +635,11 @@ class CurveBatch:
             self._records = records
             self._mvp = None  # the new records need their matrices
             candidates = None
-        indices = range(count) if candidates is None else candidates
+        if candidates is None and count >= _GROUP_MIN:
+            self._set_every_style(curves, styles)
+            indices: Iterable[int] = ()
+        else:
+            indices = range(count) if candidates is None else candidates
         for index in indices:
             style = styles[index]
             kind_id, s, alpha = kind_uniforms(curves[index])
@@ -625,7 +658,23 @@ class CurveBatch:
             self._styles = list(styles)
             self.runs = self._stroke_runs()
 
+    def _set_every_style(self, curves: Sequence[Any], styles: Sequence[CurveStyle]) -> None:
+        """:meth:`_set_styles` of every curve, compared and written as arrays."""
+        colors, shapes, dashes = _style_rows(curves, styles)
+        records = self._records
+        changed = (records[:, 4] != colors).any(axis=1) | (records[:, 5] != shapes).any(
+            axis=1) | (records[:, 6, :2] != dashes[:, :2]).any(axis=1)
+        if changed.any():
+            records[changed, 4], records[changed, 5] = colors[changed], shapes[changed]
+            records[changed, 6] = dashes[changed]
+            self._records_dirty = True
+            segments = np.fromiter((slot.segments for slot in self._slots), np.int64,
+                                   len(self._slots))
+            self._touch(np.flatnonzero(np.repeat(changed, segments)))
+
     def _stroke_runs(self) -> list[StrokeRun]:
+        if len(self._styles) >= _GROUP_MIN:
+            return _stroke_runs(self._styles, self._slots)
         runs: list[StrokeRun] = []
         for index, (style, slot) in enumerate(zip(self._styles, self._slots, strict=True)):
             last = runs[-1] if runs else None
