@@ -423,6 +423,7 @@ class Document:
             collection.snapshot_bulk()
         self._keep_loaded_builds()
         self._pending = set(range(len(self._curves.objects)))
+        self._layer_cache: Any = None
 
     def _keep_loaded_builds(self) -> None:
         """The curves the loader built to validate the specs stand for their specs (and
@@ -447,6 +448,16 @@ class Document:
                 obj.validated = obj.revision
             else:
                 obj._built = None
+
+    @property
+    def layer_cache(self) -> Any:
+        """The :class:`viewer.layers.LayerCache` of this document's pictures: each curve's
+        layer pieces, kept against its revision."""
+        if self._layer_cache is None:
+            from viewer.layers import LayerCache
+
+            self._layer_cache = LayerCache()
+        return self._layer_cache
 
     @property
     def _curves(self) -> _Collection:

@@ -26,6 +26,11 @@ stroke behind each curve, depth-tested a little behind it, so that a nearer stro
 a gap into a farther one) and a depth fade (:attr:`Layer.depth_fade`: strokes fainter
 with distance). Overlays left ``None`` in the scene are automatic (:func:`shown`).
 
+A document's builds go through a :class:`LayerCache`: a layer of one piece per curve
+keeps each curve's piece until that curve's revision moves, so an edit of one curve
+rebuilds that curve's pieces and the layers that read every curve (control points and
+graphs, the 3D grid, the legend).
+
 Example
 -------
 >>> from viewer.scene import Scene
@@ -36,7 +41,7 @@ Example
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -61,6 +66,9 @@ __all__ = [
     "Layer",
     "View",
     "SCENE_LAYERS",
+    "LayerCache",
+    "PIECEWISE_LAYERS",
+    "ALL_CURVE_LAYERS",
     "build_layers",
     "PictureError",
     "check_representable",
@@ -667,16 +675,28 @@ def convex_hull_layer(scene: Any, curves: Sequence[Any], view: View, style: Over
     """The dashed convex hull of each curve's keys, in the curve's colour (faded)."""
     if not scene.overlays.convex_hull:
         return None
-    layer = Layer("convex-hulls", depth_test=view.three_d)
-    for spec, curve in zip(scene.curves, curves, strict=True):
-        hull = hull_polygon(curve.points, view)
+    return _hull_combine(scene, _hull_pieces(scene, curves, range(len(curves)), view, style),
+                         curves, view, style)
+
+
+def _hull_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                 style: OverlayStyle) -> list[Any]:
+    pieces: list[Any] = []
+    for index in indices:
+        hull = hull_polygon(curves[index].points, view)
         if hull is None:
+            pieces.append(None)
             continue
-        color = _color(spec.color)
+        color = _color(scene.curves[index].color)
         hull_color = (*color[:3], color[3] * style.hull_alpha)
-        layer.primitives.append(
-            Polylines([hull], [True], Style(hull_color, style.hull_width, style.hull_dash)))
-    return layer
+        pieces.append(Polylines([hull], [True], Style(hull_color, style.hull_width,
+                                                      style.hull_dash)))
+    return pieces
+
+
+def _hull_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                  style: OverlayStyle) -> Layer:
+    return Layer("convex-hulls", [p for p in pieces if p is not None], depth_test=view.three_d)
 
 
 def keys_sparse(curves: Sequence[Any], view: View, style: OverlayStyle) -> np.ndarray:
@@ -779,13 +799,24 @@ def curves_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlaySt
                  ) -> Layer | None:
     """The curves themselves; in 3D with ``overlays.tubes``, as tubes
     (:attr:`CurvePrimitive.tube`)."""
-    layer = Layer("curves", depth_test=view.three_d)
+    return _curves_combine(scene, _curve_pieces(scene, curves, range(len(curves)), view, style),
+                           curves, view, style)
+
+
+def _curve_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                  style: OverlayStyle) -> list[Any]:
     tubes = view.three_d and bool(getattr(scene.overlays, "tubes", False))
-    for index, (spec, curve) in enumerate(zip(scene.curves, curves, strict=True)):
-        layer.primitives.append(CurvePrimitive(
-            index, curve, Style(_color(spec.color), float(spec.width)), spec.kind,
-            spec.name, _tube_radius(scene, view, spec.width) if tubes else 0.0))
-    return layer
+    specs = scene.curves
+    return [CurvePrimitive(index, curves[index], Style(_color(specs[index].color),
+                                                      float(specs[index].width)),
+                           specs[index].kind, specs[index].name,
+                           _tube_radius(scene, view, specs[index].width) if tubes else 0.0)
+            for index in indices]
+
+
+def _curves_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                    style: OverlayStyle) -> Layer:
+    return Layer("curves", list(pieces), depth_test=view.three_d)
 
 
 def tangents_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
@@ -793,7 +824,18 @@ def tangents_layer(scene: Any, curves: Sequence[Any], view: View, style: Overlay
     """Bezier handles of the Hermite-form curves, with a dot at each tip."""
     if not scene.overlays.tangents:
         return None
-    handles = [h for h in (tangent_handles(curve) for curve in curves) if h is not None]
+    return _tangents_combine(scene, _tangent_pieces(scene, curves, range(len(curves)), view,
+                                                    style), curves, view, style)
+
+
+def _tangent_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                    style: OverlayStyle) -> list[Any]:
+    return [tangent_handles(curves[index]) for index in indices]
+
+
+def _tangents_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                      style: OverlayStyle) -> Layer | None:
+    handles = [h for h in pieces if h is not None]
     if not handles:
         return None
     starts = np.concatenate(_same_dim([h[0] for h in handles]))
@@ -940,11 +982,19 @@ def curvature_comb_layer(scene: Any, curves: Sequence[Any], view: View, style: O
     """
     if not scene.overlays.curvature_comb or not curves:
         return None
+    return _comb_combine(scene, _comb_pieces(scene, curves, range(len(curves)), view, style),
+                         curves, view, style)
+
+
+def _comb_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                 style: OverlayStyle) -> list[Any]:
     from splines import surgery
 
-    layer = Layer("curvature-combs", space="pixels")
     stroke = Style(style.comb_color, style.comb_width)
-    for curve in curves:
+    pieces: list[Any] = []
+    for index in indices:
+        curve = curves[index]
+        pieces.append(None)
         count = min(int(curve.segments) * style.comb_samples, style.comb_teeth_max) + 1
         t = np.linspace(0, curve.segments, count)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -967,11 +1017,16 @@ def curvature_comb_layer(scene: Any, curves: Sequence[Any], view: View, style: O
             tips = base + offset * (style.comb_tooth / longest)
         good = (base_w > 0) & (tip_w > 0) & np.isfinite(base).all(axis=1) \
             & np.isfinite(tips).all(axis=1)
-        if not good.any():
-            continue
-        layer.primitives.append(Segments(base[good], tips[good], stroke))
-        layer.primitives.append(Polylines([tips[good]], [False], stroke))
-    return layer
+        if good.any():
+            pieces[-1] = [Segments(base[good], tips[good], stroke),
+                          Polylines([tips[good]], [False], stroke)]
+    return pieces
+
+
+def _comb_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                  style: OverlayStyle) -> Layer:
+    return Layer("curvature-combs", [p for piece in pieces if piece for p in piece],
+                 space="pixels")
 
 
 def continuity_markers_layer(scene: Any, curves: Sequence[Any], view: View,
@@ -981,10 +1036,20 @@ def continuity_markers_layer(scene: Any, curves: Sequence[Any], view: View,
     ``splineview check`` reports, where it is."""
     if not scene.overlays.continuity_markers or not curves:
         return None
-    centers: dict[str, list[np.ndarray]] = {order: [] for order in style.continuity_colors}
+    return _joints_combine(scene, _joint_pieces(scene, curves, range(len(curves)), view,
+                                                style), curves, view, style)
+
+
+def _joint_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                  style: OverlayStyle) -> list[Any]:
+    """Per curve: order → the positions of its joints of that order."""
     from splines import analysis
 
-    for curve in curves:
+    pieces: list[Any] = []
+    for index in indices:
+        curve = curves[index]
+        own: dict[str, np.ndarray] = {}
+        pieces.append(own)
         # NB: analysis numbers a joint by the segment that starts there, i.e. by its t
         # (Curve.continuity numbers it by the user's key instead).
         joints = analysis.continuity(curve.coefficients(), curve.closed)
@@ -993,14 +1058,20 @@ def continuity_markers_layer(scene: Any, curves: Sequence[Any], view: View,
         orders = np.array([joint_order(j) for j in joints])
         where = np.array([j.index for j in joints], dtype=np.float64)
         positions = curve.evaluate(np.clip(where, 0, curve.segments))
-        for order in centers:
+        for order in style.continuity_colors:
             chosen = positions[orders == order]
             if len(chosen):
-                centers[order].append(chosen)
+                own[order] = chosen
+    return pieces
+
+
+def _joints_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                    style: OverlayStyle) -> Layer:
     layer = Layer("continuity-markers")
     for order, color in style.continuity_colors.items():
-        if centers[order]:
-            layer.primitives.append(Discs(np.concatenate(_same_dim(centers[order])), color,
+        centers = [piece[order] for piece in pieces if order in piece]
+        if centers:
+            layer.primitives.append(Discs(np.concatenate(_same_dim(centers)), color,
                                           style.continuity_diameter))
     return layer
 
@@ -1168,15 +1239,27 @@ def halo_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyl
     """
     if not view.three_d or not shown(scene.overlays.halo, True) or scene.overlays.tubes:
         return None
+    return _halo_combine(scene, _halo_pieces(scene, curves, range(len(curves)), view, style),
+                         curves, view, style)
+
+
+def _halo_pieces(scene: Any, curves: Sequence[Any], indices: Iterable[int], view: View,
+                 style: OverlayStyle) -> list[Any]:
     background = (*_color(scene.background)[:3], 1.0)
-    layer = Layer("halos", depth_test=True)
-    widest = 0.0
-    for index, (spec, curve) in enumerate(zip(scene.curves, curves, strict=True)):
+    pieces = []
+    for index in indices:
+        spec = scene.curves[index]
         own = Style(_color(spec.color), float(spec.width))
-        halo = halo_width(own.width, style)
-        widest = max(widest, halo)
-        layer.primitives.append(CurvePrimitive(index, curve, Style(background, halo), spec.kind,
-                                               halo_of=own))
+        pieces.append(CurvePrimitive(index, curves[index],
+                                     Style(background, halo_width(own.width, style)),
+                                     spec.kind, halo_of=own))
+    return pieces
+
+
+def _halo_combine(scene: Any, pieces: Sequence[Any], curves: Sequence[Any], view: View,
+                  style: OverlayStyle) -> Layer:
+    layer = Layer("halos", list(pieces), depth_test=True)
+    widest = max((p.style.width for p in pieces), default=0.0)
     # NB: a constant in NDC alone is no distance at all for a scene deep in a perspective
     # (NDC depth crowds toward 1): 1e-5 left 1 px cracks across the nearest stroke of the
     # gallery's trefoil, whose whole depth spans 1.2e-3 NDC. A share of what is seen
@@ -2088,6 +2171,130 @@ SCENE_LAYERS: list[LayerFunction] = [
 ]
 
 
+class LayerCache:
+    """What :func:`build_layers` made for one document, kept for its next build.
+
+    - A **piecewise** layer (the curves, their halos, convex hulls, tangent handles,
+      curvature combs, continuity markers: :data:`PIECEWISE_LAYERS`) is one piece per
+      curve; curve i's piece is reused while curve i's revision, the view and the settings
+      (overlays, background, camera, style) are those of the last build.
+    - A layer that reads **every curve** (the control points, thinned across curves; the
+      control graphs, whose automatic choice projects every key at once; the 3D grid,
+      spanning all curves; the legend, placed around all of them:
+      :data:`ALL_CURVE_LAYERS`) is rebuilt when any curve's revision moved, in vectorized
+      passes over all keys.
+    - The axes depend on the view and settings only; the surfaces' layers keep their own
+      memo (:class:`_SurfaceMemo`) and are called on every build.
+
+    :attr:`made` counts, per layer name, the pieces (or whole layers) the last build made.
+
+    Examples
+    --------
+    >>> from viewer.scene import Scene
+    >>> scene, cache = Scene.demo(), LayerCache()
+    >>> revisions = np.arange(len(scene.curves))
+    >>> _ = build_layers(scene, (400, 300), cache=cache, revisions=revisions)
+    >>> _ = build_layers(scene, (400, 300), cache=cache, revisions=revisions)
+    >>> cache.made["curves"]
+    0
+    """
+
+    def __init__(self) -> None:
+        self._setting: Any = None
+        self._pieces: dict[str, tuple[np.ndarray, list[Any]]] = {}
+        self._whole: dict[str, tuple[np.ndarray | None, Layer | None]] = {}
+        self.made: dict[str, int] = {}
+
+    def start(self, setting: tuple) -> None:
+        """A build under ``setting`` begins: anything kept under another one goes."""
+        try:
+            same = bool(setting == self._setting)
+        except Exception:  # noqa: BLE001 -- not comparable: another setting
+            same = False
+        if not same:
+            self._setting = setting
+            self._pieces.clear()
+            self._whole.clear()
+        self.made = {}
+
+    def pieces(self, name: str, revisions: np.ndarray,
+               make: Callable[[list[int]], list[Any]]) -> list[Any]:
+        """Every curve's piece of layer ``name``: kept ones where the curve's revision is
+        the one they were made for, ``make(indices)`` for the others."""
+        kept = self._pieces.get(name)
+        if kept is not None and len(kept[0]) == len(revisions):
+            stale = np.flatnonzero(kept[0] != revisions).tolist()
+            pieces = list(kept[1])
+        else:
+            stale, pieces = list(range(len(revisions))), [None] * len(revisions)
+        for index, piece in zip(stale, make(stale), strict=True):
+            pieces[index] = piece
+        self._pieces[name] = (revisions.copy(), pieces)
+        self.made[name] = len(stale)
+        return pieces
+
+    def whole(self, name: str, revisions: np.ndarray | None,
+              make: Callable[[], Layer | None]) -> Layer | None:
+        """Layer ``name``, made again when any revision moved (None: the setting's)."""
+        kept = self._whole.get(name)
+        if kept is not None and (revisions is None or (
+                kept[0] is not None and np.array_equal(kept[0], revisions))):
+            self.made[name] = 0
+            return kept[1]
+        layer = make()
+        self._whole[name] = (None if revisions is None else revisions.copy(), layer)
+        self.made[name] = 1
+        return layer
+
+
+def _layer(function: LayerFunction, scene: Any, curves: Sequence[Any], view: View,
+           style: OverlayStyle, cache: LayerCache | None, revisions: np.ndarray | None
+           ) -> Layer | None:
+    """``function``'s layer, through ``cache`` when there is one."""
+    if cache is None:
+        return function(scene, curves, view, style)
+    name = function.__name__.removesuffix("_layer")
+    if function in PIECEWISE_LAYERS:
+        enabled, make, combine = PIECEWISE_LAYERS[function]
+        if not enabled(scene, curves, view):
+            return None
+        pieces = cache.pieces(name, revisions, lambda indices: make(scene, curves, indices,
+                                                                    view, style))
+        return combine(scene, pieces, curves, view, style)
+    if function in ALL_CURVE_LAYERS:
+        return cache.whole(name, revisions, lambda: function(scene, curves, view, style))
+    if function is axes_layer:
+        return cache.whole(name, None, lambda: function(scene, curves, view, style))
+    return function(scene, curves, view, style)
+
+
+def _setting(scene: Any, view: View, style: OverlayStyle) -> tuple:
+    """What the layers read besides the curves (and the surfaces, never cached)."""
+    return (view.mvp.tobytes(), tuple(view.viewport), view.three_d,
+            tuple(vars(scene.overlays).items()), scene.background,
+            tuple(vars(scene.camera).items()), type(style), tuple(vars(style).items()))
+
+
+#: Layers of one piece per curve: (shown?, pieces of some curves, the layer of all pieces).
+PIECEWISE_LAYERS: dict[LayerFunction, tuple[Callable[..., bool], Callable[..., list[Any]],
+                                             Callable[..., Layer | None]]] = {
+    curves_layer: (lambda scene, curves, view: True, _curve_pieces, _curves_combine),
+    halo_layer: (lambda scene, curves, view: view.three_d and shown(scene.overlays.halo, True)
+                 and not scene.overlays.tubes, _halo_pieces, _halo_combine),
+    convex_hull_layer: (lambda scene, curves, view: bool(scene.overlays.convex_hull),
+                        _hull_pieces, _hull_combine),
+    tangents_layer: (lambda scene, curves, view: bool(scene.overlays.tangents),
+                     _tangent_pieces, _tangents_combine),
+    curvature_comb_layer: (lambda scene, curves, view: bool(scene.overlays.curvature_comb
+                                                            and curves),
+                           _comb_pieces, _comb_combine),
+    continuity_markers_layer: (lambda scene, curves, view: bool(
+        scene.overlays.continuity_markers and curves), _joint_pieces, _joints_combine),
+}
+#: Layers that read every curve at once: made again when any curve changed.
+ALL_CURVE_LAYERS = (grid_layer, control_graph_layer, control_points_layer, legend_layer)
+
+
 def build_layers(
     scene: Any,
     viewport: Sequence[int],
@@ -2095,6 +2302,8 @@ def build_layers(
     curves: Sequence[Any] | None = None,
     style: OverlayStyle | None = None,
     checked: CheckedCurves | None = None,
+    cache: LayerCache | None = None,
+    revisions: np.ndarray | None = None,
 ) -> list[Layer]:
     """The layers of ``scene`` seen in a picture of ``viewport`` = (width, height) pixels.
 
@@ -2108,6 +2317,12 @@ def build_layers(
     checked : CheckedCurves, optional
         Curves already found representable under this view (a window's), not checked
         again.
+    cache : LayerCache, optional
+        What the last build for these curves made, reused where nothing it read changed
+        (with ``revisions``).
+    revisions : (len(curves),) int array, optional
+        Each curve's revision (:meth:`viewer.document.Document.revisions`): a curve whose
+        revision is the one of the cache's last build is the same curve, unchanged.
 
     Returns
     -------
@@ -2136,9 +2351,15 @@ def build_layers(
                 scene.camera.mode == "3d")
     check_representable(curves, view, checked=checked)
     style = style or OverlayStyle()
+    if cache is not None:
+        revisions = np.asarray(revisions, dtype=np.int64)
+        if revisions.shape != (len(curves),):
+            raise ValueError(f"revisions: expected one per curve ({len(curves)}), got "
+                             f"shape {revisions.shape}")
+        cache.start(_setting(scene, view, style))
     layers = []
     for function in SCENE_LAYERS:
-        layer = function(scene, curves, view, style)
+        layer = _layer(function, scene, curves, view, style, cache, revisions)
         if layer is not None and layer.primitives:
             layers.append(layer)
     fade = _depth_fade(scene, curves, view, style)

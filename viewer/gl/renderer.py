@@ -234,7 +234,8 @@ class Renderer:
             if key == self._layers_key:
                 return self._layers
             layers = build_layers(scene, viewport, curves=curves, style=self.style,
-                                  checked=self._checked)
+                                  checked=self._checked, cache=document.layer_cache,
+                                  revisions=document.revisions())
             self._layers_key, self._layers = key, layers
             return layers
         if changed is not None:
