@@ -412,15 +412,18 @@ class Document:
     """
 
     def __init__(self, scene: Any) -> None:
+        from viewer.scene.model import paused_collection
+
         self.scene = scene
         self._collections = {kind.collection: _Collection(kind) for kind in OBJECT_KINDS}
         self.revision = next(_REVISIONS)
         self.layout = self.revision
         #: Indices of curves changed since :meth:`take_changes` (an editor's window).
         self._pending: set[int] = set()
-        for collection in self._collections.values():
-            collection.adopt(collection.specs(scene), take_built=True)
-            collection.snapshot_bulk()
+        with paused_collection():
+            for collection in self._collections.values():
+                collection.adopt(collection.specs(scene), take_built=True)
+                collection.snapshot_bulk()
         self._keep_loaded_builds()
         self._pending = set(range(len(self._curves.objects)))
         self._layer_cache: Any = None

@@ -42,6 +42,7 @@ from splines.registry import GPU_PATHS, REGISTRY, gpu_path
 from viewer.camera import fold_origin
 from viewer.gl.defines import RECORD_TEXELS
 from viewer.layers import Style as CurveStyle
+from viewer.scene.model import paused_collection
 
 __all__ = [
     "KEY_DTYPE",
@@ -540,11 +541,12 @@ class CurveBatch:
         indices = np.empty((int(patch_starts[-1]), 4), dtype=np.int32)
         indices[:patch_start] = self._indices[:patch_start]
         origins = np.zeros((len(tail), 3))
-        topologies = [_topology(c) for c in tail]
-        self._pack_tail(tail, first, key_starts, patch_starts, keys, indices, origins)
-        slots += [_Slot(int(a), int(n), int(b), int(g), t, o) for a, n, b, g, t, o in zip(
-            key_starts[:-1].tolist(), counts.tolist(), patch_starts[:-1].tolist(),
-            segments.tolist(), topologies, origins, strict=True)]
+        with paused_collection():
+            topologies = [_topology(c) for c in tail]
+            self._pack_tail(tail, first, key_starts, patch_starts, keys, indices, origins)
+            slots += [_Slot(int(a), int(n), int(b), int(g), t, o) for a, n, b, g, t, o in zip(
+                key_starts[:-1].tolist(), counts.tolist(), patch_starts[:-1].tolist(),
+                segments.tolist(), topologies, origins, strict=True)]
         key_start, patch_start = int(key_starts[-1]), int(patch_starts[-1])
         old_key_count, old_patch_count = len(self._keys), len(self._indices)
         first_key = slots[first].key_start if first < len(slots) else key_start

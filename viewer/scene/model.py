@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import codecs
 import contextlib
+import gc
 import json
 import math
 import operator
@@ -129,6 +130,21 @@ KIND_FIELDS: dict[str, tuple[str, ...]] = {name: info.fields for name, info in R
 END_CONDITIONS: dict[str, tuple[str, ...]] = {
     name: info.ends for name, info in REGISTRY.items() if info.ends
 }
+
+@contextlib.contextmanager
+def paused_collection() -> Any:
+    """The cyclic garbage collector paused (if it ran) while many objects are made that
+    all live on: the specs, curves and records of 10⁵ curves made no cycle, yet the
+    collections their allocations set off traversed every object made before (half of a
+    10⁵-curve load)."""
+    running = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if running:
+            gc.enable()
+
 
 def _scene_error(source: str, problem: Problem) -> SceneError:
     error = SceneError(source, problem.place, problem.problem)
@@ -1523,7 +1539,8 @@ def _curves(documents: list[Any], built: Mapping[int, Any] | None) -> list[Curve
     order, worded and located as one curve's check words it (``curves[8123].points[3]``)."""
     if not built:
         try:
-            specs = _stacked_curves(documents)
+            with paused_collection():
+                specs = _stacked_curves(documents)
         except (Problem, ValueError, ArithmeticError, TypeError):
             specs = None
         if specs is not None:
@@ -1753,8 +1770,9 @@ def kept_build(spec: CurveSpec) -> Any:
         return None
     _, fields_then, curve = kept
     now = vars(spec)
-    if fields_then.keys() != now.keys() or any(
-            value is not now[name] for name, value in fields_then.items()):
+    # NB: every value by identity (the kept dict holds them, so no id is reused), in C.
+    if fields_then.keys() != now.keys() or not all(
+            map(operator.is_, fields_then.values(), now.values())):
         return None
     return curve
 

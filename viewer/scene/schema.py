@@ -520,10 +520,25 @@ def _keys_and_colons(struct: Struct) -> tuple[int, int]:
         elif isinstance(value, Struct):
             more = _keys_and_colons(value)
             keys, colons = keys + more[0], colons + more[1]
-        elif name in ("curves", "surfaces") and all(isinstance(v, Struct) for v in value):
-            for curve in value:
-                more = _keys_and_colons(curve)
+        elif name == "curves" and all(isinstance(v, Struct) for v in value):
+            more = _curve_keys_and_colons(value)
+            keys, colons = keys + more[0], colons + more[1]
+        elif name == "surfaces" and all(isinstance(v, Struct) for v in value):
+            for surface in value:
+                more = _keys_and_colons(surface)
                 keys, colons = keys + more[0], colons + more[1]
+    return keys, colons
+
+
+def _curve_keys_and_colons(curves: list[Struct]) -> tuple[int, int]:
+    """:func:`_keys_and_colons` of every curve of a list, added up: a curve holds no
+    Struct, so its keys are its fields given and its tag, its colons those of its strings."""
+    astuple, unset = msgspec.structs.astuple, UNSET
+    keys = colons = 0
+    for curve in curves:
+        values = astuple(curve)
+        keys += 1 + len(values) - values.count(unset)
+        colons += sum(v.count(":") for v in values if type(v) is str)
     return keys, colons
 
 
