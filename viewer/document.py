@@ -100,8 +100,15 @@ class SceneObject:
 
     def _remember(self) -> None:
         """Take note of the spec's field values (kept, so identities stay theirs) and copy
-        the arrays other than the bulk one (the user may write into them)."""
-        self._fields = dict(vars(self.spec))
+        the arrays other than the bulk one (the user may write into them).
+
+        NB: into the same dict each time: the collection compares all objects' dicts with
+        their specs' in one pass over a list it keeps of them."""
+        if hasattr(self, "_fields"):
+            self._fields.clear()
+            self._fields.update(vars(self.spec))
+        else:
+            self._fields = dict(vars(self.spec))
         self._arrays = {name: value.copy() for name, value in self._fields.items()
                         if isinstance(value, np.ndarray) and name != self.bulk_field}
 
@@ -231,6 +238,19 @@ class _Collection:
         self._old: dict[int, np.ndarray] = {}
         # Whether an object has arrays beside the bulk one (compared one by one).
         self._has_arrays = True
+        # The objects' specs and field dicts, in order (what one pass compares).
+        self._specs: list[Any] = []
+        self._field_dicts: list[dict[str, Any]] = []
+
+    def _lists(self) -> tuple[list[Any], list[dict[str, Any]]]:
+        """The objects' specs and remembered fields, as lists (made again when the list of
+        objects changed: an object keeps its spec and its fields dict for life)."""
+        objects = self.objects
+        if len(self._specs) != len(objects) or (objects and self._specs[-1] is not
+                                                objects[-1].spec):
+            self._specs = [o.spec for o in objects]
+            self._field_dicts = [o._fields for o in objects]
+        return self._specs, self._field_dicts
 
     def specs(self, scene: Any) -> list[Any]:
         self.scene = scene
@@ -241,8 +261,7 @@ class _Collection:
         another object than before (new specs, or moved ones), None if the list is as it
         was."""
         objects = self.objects
-        if len(objects) == len(specs) and all(map(operator.is_, (o.spec for o in objects),
-                                                  specs)):
+        if len(objects) == len(specs) and all(map(operator.is_, self._lists()[0], specs)):
             return None
         # NB: the objects hold their specs, so an id here stays that spec's.
         known = {id(o.spec): (position, o) for position, o in enumerate(objects)}
@@ -258,15 +277,18 @@ class _Collection:
                 fresh.append(position)
             adopted.append(found)
         self.objects, self._old = adopted, old
+        self._specs, self._field_dicts = [], []
         return fresh
 
     def _ravel(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """All bulk arrays end to end (float64), their starts and widths."""
         name = self.kind.bulk_field
-        arrays = [getattr(o.spec, name) for o in self.objects]
+        arrays = list(map(operator.attrgetter(name), self._lists()[0]))
         try:
-            widths = np.fromiter((a.shape[1] for a in arrays), np.int64, len(arrays))
-            sizes = np.fromiter((a.size for a in arrays), np.int64, len(arrays))
+            shapes = np.array(list(map(operator.attrgetter("shape"), arrays)), dtype=np.int64)
+            if shapes.shape != (len(arrays), 2):
+                raise ValueError("not all (n, dim) arrays")
+            widths, sizes = shapes[:, 1], shapes[:, 0] * shapes[:, 1]
             if len(arrays) and (widths == widths[0]).all():
                 flat = np.concatenate(arrays, axis=0, dtype=np.float64).reshape(-1)
             else:
@@ -290,10 +312,13 @@ class _Collection:
         reported whole), and the keys that moved."""
         changes: Changes = dict.fromkeys(fresh)
         objects = self.objects
+        specs, fields = self._lists()
         try:
             # NB: one dict comparison per object, values compared by identity first (the
-            # objects hold the values seen, so an identity is never another value's).
-            differ = [index for index, o in enumerate(objects) if o._fields != vars(o.spec)]
+            # objects hold the values seen, so an identity is never another value's); in
+            # one C pass over the lists.
+            differ = np.flatnonzero(np.fromiter(
+                map(operator.ne, fields, map(vars, specs)), bool, len(specs))).tolist()
         except Exception:  # noqa: BLE001 -- an array field replaced: compared by value
             differ = [index for index, o in enumerate(objects)
                       if not _same_fields(o._fields, vars(o.spec))]
@@ -427,6 +452,7 @@ class Document:
         self._keep_loaded_builds()
         self._pending = set(range(len(self._curves.objects)))
         self._layer_cache: Any = None
+        self._reading: tuple[int, list[Any], np.ndarray] | None = None
 
     def _keep_loaded_builds(self) -> None:
         """The curves the loader built to validate the specs stand for their specs (and
@@ -479,12 +505,22 @@ class Document:
 
     def curves(self) -> list[Any]:
         """Every curve's ``splines`` curve, in scene order."""
-        return [obj.built for obj in self._curves.objects]
+        return list(self._read()[1])
 
     def revisions(self) -> np.ndarray:
         """(curves,) int64: each curve object's revision."""
-        objects = self._curves.objects
-        return np.fromiter((o.revision for o in objects), np.int64, len(objects))
+        return self._read()[2].copy()
+
+    def _read(self) -> tuple[int, list[Any], np.ndarray]:
+        """(document revision, curves, revisions), made again when the document's revision
+        moved (every change of an object moves it): a frame that changed nothing reads
+        them without a pass over the objects."""
+        if self._reading is None or self._reading[0] != self.revision:
+            objects = self._curves.objects
+            self._reading = (self.revision, [obj.built for obj in objects],
+                             np.fromiter((o.revision for o in objects), np.int64,
+                                         len(objects)))
+        return self._reading
 
     def changes_since(self, revisions: np.ndarray) -> Changes:
         """The curves whose revision is not the one in ``revisions`` (from
