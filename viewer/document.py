@@ -278,6 +278,7 @@ class _Collection:
             adopted.append(found)
         self.objects, self._old = adopted, old
         self._specs, self._field_dicts = [], []
+        self._has_arrays = any(o._arrays for o in adopted)
         return fresh
 
     def _ravel(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -588,6 +589,7 @@ class Document:
             collection.snapshot_bulk()
         obj = collection.objects[index]
         obj.changed(None if keys is None else list(keys), built=curve)
+        collection._has_arrays = collection._has_arrays or bool(obj._arrays)
         collection.refresh_bulk(index)
         self.revision = next(_REVISIONS)
         self._pending.add(index)
@@ -597,6 +599,7 @@ class Document:
         collection = self._curves
         spec = collection.specs(self.scene)[-1]
         collection.objects.append(CurveObject(spec, curve, self.scene))
+        collection._has_arrays = collection._has_arrays or bool(collection.objects[-1]._arrays)
         collection.snapshot_bulk()
         self.revision = self.layout = next(_REVISIONS)
         self._pending.add(len(collection.objects) - 1)
