@@ -494,14 +494,54 @@ def many_curves(repeat: int, mpl: Matplotlib, count: int = 100_000) -> list[str]
             row(f"viewer.render again, {count} curves × 8 keys", warm["ours"], warm["peer"])]
 
 
-def run(repeat: int, only_api: bool = False, many: int = 0) -> list[str]:
+def edited_long_curve(repeat: int, others: int = 200) -> list[str]:
+    """One key moved in a 10⁴-key curve between ``viewer.render`` calls, with ``others``
+    small curves beside it and the per-curve overlays shown (hulls, combs, continuity
+    markers, control points and graphs): what a script editing one object pays. Prints
+    the time per render, and (where the layers keep a cache) the pieces each layer made
+    for the last render: the moved curve's only, and the layers that read every curve."""
+    import viewer
+    from viewer.scene import Overlays
+
+    rng = np.random.default_rng(21)
+    keys = long_keys(10_000) + page_keys(others, rng, False)
+    scene = Splineview.scene(keys, 1.0)
+    scene.overlays = Overlays(control_points=True, control_graph=True, convex_hull=True,
+                              curvature_comb=True, continuity_markers=True)
+    np.asarray(viewer.render(scene))
+    step = {"n": 0}
+
+    def moved() -> None:
+        step["n"] += 1
+        scene.curves[0].points[5000, 1] += 0.25 if step["n"] % 2 else -0.25
+        np.asarray(viewer.render(scene))
+
+    times = interleaved(repeat, {"moved": moved})["moved"]
+    line = (f"| one key of a 10⁴-key curve moved, {others} other curves, overlays shown | "
+            f"{min(times):.1f} / {statistics.median(times):.1f} | | |")
+    from viewer.gl import renderer
+
+    made = None
+    with contextlib.suppress(Exception):    # the code before the layer cache has none
+        made = renderer._Offscreen.get().document(scene).layer_cache.made
+    if made is not None:
+        line += f"\n\npieces made by the last render: {made}"
+    return [line]
+
+
+def run(repeat: int, only_api: bool = False, many: int = 0, only_many: bool = False
+        ) -> list[str]:
     sv, mpl = Splineview(), Matplotlib()
     lines = ["| case | splineview ms (min / median) | matplotlib Agg ms (min / median) | "
              "ratio of medians |", "|---|---|---|---|"]
-    lines += public_api(repeat, sv, mpl)
-    lines += ["", *api_split(repeat), "", *stroke_overlaps()]
+    if not only_many:
+        lines += public_api(repeat, sv, mpl)
+        lines += ["", *api_split(repeat), "", *stroke_overlaps()]
     if many:
         lines += many_curves(repeat, mpl, many)
+        lines += edited_long_curve(repeat)
+    if only_many:
+        return lines
     if only_api:
         return lines
     lines += warm_frames(repeat, sv, mpl)
@@ -518,7 +558,10 @@ def main() -> None:
     parser.add_argument("--api", action="store_true",
                         help="only the public API's cases (viewer.render against Agg)")
     parser.add_argument("--many", type=int, default=0, metavar="N",
-                        help="also N curves × 8 keys: load + first picture, warm frame")
+                        help="also N curves × 8 keys: load + first picture, warm frame; "
+                             "and one key moved in a 10⁴-key curve beside 200 others")
+    parser.add_argument("--only-many", action="store_true",
+                        help="with --many: only those cases")
     args = parser.parse_args()
     os.environ.setdefault("LP_NUM_THREADS", "2")
     from viewer.gl.context import create_offscreen_context
@@ -528,7 +571,7 @@ def main() -> None:
     for busy in ([False, True] if args.busy else [False]):
         print("with one core busy" if busy else "quiet machine")
         with busy_core(busy):
-            print("\n".join(run(args.repeat, args.api, args.many)))
+            print("\n".join(run(args.repeat, args.api, args.many, args.only_many)))
         print()
 
 
