@@ -29,9 +29,13 @@ Figures (milliseconds, min and median of ``--repeat`` interleaved runs):
   10⁴ curves × 8 keys (one colour, and a colour each), one curve of 10³, 10⁴, 10⁵ keys at
   3 px. With ``--many N``: N curves × 8 keys loaded from a file (``Scene.load``) and
   rendered, against ``np.load`` of the same keys, ``curve.sample(16)`` of each and a first
-  draw; then the warm frame. ``--api`` runs only these, splits the warm call into its
-  steps (and clear + read back alone, the floor), and counts the pixels of the pages of a
-  colour per curve that more strokes cover than the stroke layers keep.
+  draw; then the warm frame, and one key moved in a 10⁴-key curve beside 200 small ones
+  with the per-curve overlays shown (the layers' pieces made are printed). ``--api`` runs
+  only these, splits the warm call into its steps (and clear + read back alone, the
+  floor), and counts the pixels of the pages of a colour per curve that more strokes cover
+  than the stroke layers keep; ``--only-many`` only the ``--many`` ones. ``--stages N``: a
+  cProfile of a load + first picture and a warm frame of N curves, stage by stage
+  (:data:`STAGES`).
 
 Scenes: N curves × 8 keys (centripetal Catmull-Rom, 1 px), each inside its own cell of a
 grid over the view like glyphs on a page ("page"; also with a colour per curve), or
@@ -39,6 +43,7 @@ spanning the whole view ("spanning", the stress case: every curve crosses the pi
 single curves of 10³, 10⁴ and 10⁵ keys (3 px).
 
     .venv/bin/python benchmarks/bench_peers.py [--repeat 7] [--busy] [--api] [--many 100000]
+        [--only-many] [--stages 100000]
 
 ``--busy`` runs everything a second time with another process spinning on one core.
 """
@@ -494,6 +499,61 @@ def many_curves(repeat: int, mpl: Matplotlib, count: int = 100_000) -> list[str]
             row(f"viewer.render again, {count} curves × 8 keys", warm["ours"], warm["peer"])]
 
 
+#: The stages of a load and a picture: (label, file, function) whose cumulative time in a
+#: cProfile is the stage's; a file "builtin" names a C function by a part of its name.
+STAGES = [
+    ("JSON parse + schema (msgspec)", "builtin", "json_decode"),
+    ("the repeated-key check", "schema.py", "_may_repeat_a_key"),
+    ("CurveSpecs and spline objects (the scene built)", "model.py", "_build"),
+    ("document (made, or brought up to date)", "renderer.py", "document"),
+    ("layers", "layers.py", "build_layers"),
+    ("CurveBatch pack + upload", "batch.py", "sync"),
+    ("strokes: tessellate, capture, draw (pieces.draw_run)", "pieces.py", "draw_run"),
+    ("of which GL draw calls", "builtin", "'render' of 'mgl.VertexArray'"),
+    ("read-back (waits for the raster)", "builtin", "'read_into' of 'mgl.Framebuffer'"),
+]
+
+
+def _stage_seconds(stats: dict, file: str, function: str) -> float:
+    return sum(entry[3] for (where, _, name), entry in stats.items()
+               if (function in name if file == "builtin"
+                   else name == function and where.endswith(file)))
+
+
+def stage_profile(count: int) -> list[str]:
+    """Where a load + first picture and a warm frame of ``count`` curves × 8 keys go: the
+    cumulative time (cProfile) of each of :data:`STAGES`."""
+    import cProfile
+    import pstats
+    import tempfile
+    from pathlib import Path
+
+    import viewer
+    from viewer.scene import Scene
+
+    folder = Path(tempfile.mkdtemp())
+    Splineview.scene(page_keys(count, np.random.default_rng(19), False), 1.0).save(
+        folder / "many.json")
+    np.asarray(viewer.render(Scene.demo()))
+    columns, state = [], {}
+    for step in ("first", "warm"):
+        profile = cProfile.Profile()
+        start = time.perf_counter()
+        profile.enable()
+        if step == "first":
+            state["scene"] = Scene.load(folder / "many.json")
+        np.asarray(viewer.render(state["scene"]))
+        profile.disable()
+        wall = time.perf_counter() - start
+        stats = pstats.Stats(profile).stats
+        columns.append([_stage_seconds(stats, f, n) for _, f, n in STAGES] + [wall])
+    lines = [f"| stage, {count} curves × 8 keys (cProfile, cumulative) | load + first picture, s"
+             " | warm frame, s |", "|---|---|---|"]
+    for row, label in enumerate([label for label, _, _ in STAGES] + ["all, under the profiler"]):
+        lines.append(f"| {label} | {columns[0][row]:.3f} | {columns[1][row]:.3f} |")
+    return lines
+
+
 def edited_long_curve(repeat: int, others: int = 200) -> list[str]:
     """One key moved in a 10⁴-key curve between ``viewer.render`` calls, with ``others``
     small curves beside it and the per-curve overlays shown (hulls, combs, continuity
@@ -562,10 +622,16 @@ def main() -> None:
                              "and one key moved in a 10⁴-key curve beside 200 others")
     parser.add_argument("--only-many", action="store_true",
                         help="with --many: only those cases")
+    parser.add_argument("--stages", type=int, default=0, metavar="N",
+                        help="only a cProfile of a load + first picture and a warm frame "
+                             "of N curves × 8 keys, stage by stage")
     args = parser.parse_args()
     os.environ.setdefault("LP_NUM_THREADS", "2")
     from viewer.gl.context import create_offscreen_context
 
+    if args.stages:
+        print("\n".join(stage_profile(args.stages)))
+        return
     info = create_offscreen_context().info
     print(f"{info['GL_RENDERER']}, {os.cpu_count()} cores, {SIZE[0]}×{SIZE[1]}\n")
     for busy in ([False, True] if args.busy else [False]):

@@ -109,8 +109,14 @@ class SceneObject:
             self._fields.update(vars(self.spec))
         else:
             self._fields = dict(vars(self.spec))
-        self._arrays = {name: value.copy() for name, value in self._fields.items()
-                        if isinstance(value, np.ndarray) and name != self.bulk_field}
+        fields = self._fields
+        # NB: the arrays counted in C first: most specs hold none but their keys.
+        arrays = sum(map(isinstance, fields.values(), itertools.repeat(np.ndarray)))
+        if arrays > isinstance(fields.get(self.bulk_field), np.ndarray):
+            self._arrays = {name: value.copy() for name, value in fields.items()
+                            if isinstance(value, np.ndarray) and name != self.bulk_field}
+        else:
+            self._arrays = {}
 
     def changed(self, moved: Sequence[int] | None = None, built: Any = None) -> None:
         """The spec changed (only keys ``moved``, when given): drop what was built."""

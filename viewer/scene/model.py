@@ -131,6 +131,7 @@ END_CONDITIONS: dict[str, tuple[str, ...]] = {
     name: info.ends for name, info in REGISTRY.items() if info.ends
 }
 
+
 @contextlib.contextmanager
 def paused_collection() -> Any:
     """The cyclic garbage collector paused (if it ran) while many objects are made that
