@@ -1632,8 +1632,10 @@ def _stacked_curves(documents: list[Any]) -> list[CurveSpec] | None:
                   if value is not unset}
         template = {**_SPEC_DEFAULTS, "kind": kind, **shared}
         _curve_consistency(CurveSpec(kind, keys[0], **shared), shared, f"curves[{members[0]}]")
-        curves = build_many(kind, keys, **{name: shared[name] for name in KIND_FIELDS[kind]
-                                           if name in shared})
+        # NB: as CurveSpec.to_curve: an overflow is check_representable's to report.
+        with np.errstate(over="ignore", invalid="ignore"):
+            curves = build_many(kind, keys, **{name: shared[name]
+                                               for name in KIND_FIELDS[kind] if name in shared})
         for i, name in look_fields:
             if name in ("color", "name"):   # each distinct value once
                 check = _color if name == "color" else _unicode
