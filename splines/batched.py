@@ -43,6 +43,7 @@ from .kinds import (
     CatmullRomSpline,
     _CardinalForm,
     _HermiteForm,
+    nonuniform_catmull_rom_tangents_stacked,
 )
 from .registry import REGISTRY
 
@@ -167,7 +168,7 @@ def _catmull_rom(points: np.ndarray, closed: bool, parameters: dict[str, Any]
     keys = records[:, :n, 1]
     keys[...] = points
     incoming, outgoing = records[:, :n, 0], records[:, :n, 2]
-    if not _nonuniform_tangents(keys, closed, alpha, incoming, outgoing):
+    if not nonuniform_catmull_rom_tangents_stacked(keys, closed, alpha, incoming, outgoing):
         return None
     explicit = np.zeros((m, n), dtype=bool)
     if not closed:
@@ -189,39 +190,6 @@ def _catmull_rom(points: np.ndarray, closed: bool, parameters: dict[str, Any]
         curve._hermite_form = form
         curves.append(curve)
     return curves
-
-
-def _nonuniform_tangents(points: np.ndarray, closed: bool, alpha: float,
-                         incoming: np.ndarray, outgoing: np.ndarray) -> bool:
-    """:func:`splines.kinds._nonuniform_catmull_rom_tangents` for (m, n, dim) points; False
-    (nothing written that matters) when two consecutive keys of a curve coincide."""
-    m, n, dim = points.shape
-    chords = np.empty((m, n + 1, dim))
-    np.subtract(points[:, 1:], points[:, :-1], out=chords[:, 1:n])
-    np.subtract(points[:, 0], points[:, -1], out=chords[:, 0])
-    chords[:, n] = chords[:, 0]
-    squared = np.einsum("mij,mij->mi", chords, chords)
-    if not closed:
-        squared[:, 0] = squared[:, n] = 1.0
-    if np.count_nonzero(squared) < squared.size:
-        return False
-    if alpha == 0.5:
-        intervals = np.sqrt(np.sqrt(squared, out=squared), out=squared)
-    elif alpha == 1.0:
-        intervals = np.sqrt(squared, out=squared)
-    else:
-        intervals = np.power(squared, alpha / 2.0, out=squared)
-    previous, own = intervals[:, :-1], intervals[:, 1:]
-    inverse = 1.0 / intervals
-    both = np.add(previous, own)
-    np.divide(1.0, both, out=both)
-    before = np.subtract(inverse[:, :-1], both)
-    after = np.subtract(inverse[:, 1:], both, out=both)
-    velocity = np.multiply(chords[:, :-1], before[..., None])
-    velocity += np.multiply(chords[:, 1:], after[..., None], out=chords[:, 1:])
-    np.multiply(velocity, own[..., None], out=outgoing)
-    np.multiply(velocity, previous[..., None], out=incoming)
-    return True
 
 
 # ------------------------------------------------------------------ cardinal form

@@ -675,25 +675,41 @@ def _nonuniform_catmull_rom_tangents(
 
     and segment k, mapped to one unit of ``t``, starts with ``Δ_k v_k`` and ends with
     ``Δ_k v_k+1``. Open curves' end tangents are set by the end conditions afterwards.
+    One curve is a stack of one for :func:`nonuniform_catmull_rom_tangents_stacked`.
     """
-    n, dim = points.shape
-    # Chord k-1 and chord k of key k are rows k and k+1 of one array: row 0 and row n are
-    # both the wrap chord p_0 − p_n-1 (closed curves; never used by open ones). NB: one
-    # array read through two offset views, instead of rolled copies: on a 100-key curve
-    # the numpy calls are the cost (half of a 52 µs build + sample before).
-    chords = np.empty((n + 1, dim))
-    np.subtract(points[1:], points[:-1], out=chords[1:n])
-    np.subtract(points[0], points[-1], out=chords[0])
-    chords[n] = chords[0]
-    squared = np.einsum("ij,ij->i", chords, chords)
-    if not closed:
-        squared[0] = squared[n] = 1.0  # the wrap chord: any length, it is not used
-    if np.count_nonzero(squared) <= n:  # NB: a third of the time of .all()
-        k = int(np.flatnonzero(squared[1:] == 0.0)[0])  # rows 1..n: chords 0..n-1
+    if not nonuniform_catmull_rom_tangents_stacked(points[None], closed, alpha,
+                                                   incoming[None], outgoing[None]):
+        n = len(points)
+        chords = np.roll(points, -1, axis=0) - points     # chord k: p_k → p_k+1 (wrapping)
+        squared = np.einsum("ij,ij->i", chords, chords)[: n if closed else n - 1]
+        k = int(np.flatnonzero(squared == 0.0)[0])
         raise ValueError(
             f"points[{k}] and points[{(k + 1) % n}] coincide: centripetal and chordal "
             "Catmull-Rom (alpha != 0) need distinct consecutive points"
         )
+
+
+def nonuniform_catmull_rom_tangents_stacked(
+    points: np.ndarray, closed: bool, alpha: float, incoming: np.ndarray, outgoing: np.ndarray
+) -> bool:
+    """:func:`_nonuniform_catmull_rom_tangents` of ``m`` curves at once: ``points``,
+    ``incoming`` and ``outgoing`` are ``(m, n, dim)`` (any strides). False, with nothing
+    written that matters, when two consecutive keys of a curve coincide.
+    """
+    m, n, dim = points.shape
+    # Chord k-1 and chord k of key k are columns k and k+1 of one array: column 0 and
+    # column n are both the wrap chord p_0 − p_n-1 (closed curves; never used by open
+    # ones). NB: one array read through two offset views, instead of rolled copies: on a
+    # 100-key curve the numpy calls are the cost (half of a 52 µs build + sample before).
+    chords = np.empty((m, n + 1, dim))
+    np.subtract(points[:, 1:], points[:, :-1], out=chords[:, 1:n])
+    np.subtract(points[:, 0], points[:, -1], out=chords[:, 0])
+    chords[:, n] = chords[:, 0]
+    squared = np.einsum("mij,mij->mi", chords, chords)
+    if not closed:
+        squared[:, 0] = squared[:, n] = 1.0  # the wrap chord: any length, it is not used
+    if np.count_nonzero(squared) < squared.size:  # NB: a third of the time of .all()
+        return False
     # |chord|^α from the squared length. NB: square roots for the usual α (a power costs
     # 20 times a square root per element).
     if alpha == 0.5:
@@ -702,17 +718,18 @@ def _nonuniform_catmull_rom_tangents(
         intervals = np.sqrt(squared, out=squared)
     else:
         intervals = np.power(squared, alpha / 2.0, out=squared)
-    previous, own = intervals[:-1], intervals[1:]  # Δ_k-1 and Δ_k at key k
+    previous, own = intervals[:, :-1], intervals[:, 1:]  # Δ_k-1 and Δ_k at key k
     inverse = 1.0 / intervals
     both = np.add(previous, own)
     np.divide(1.0, both, out=both)
     # v_k = before_k · chord_k-1 + after_k · chord_k
-    before = np.subtract(inverse[:-1], both)
-    after = np.subtract(inverse[1:], both, out=both)
-    velocity = np.multiply(chords[:-1], before[:, None])
-    velocity += np.multiply(chords[1:], after[:, None], out=chords[1:])
-    np.multiply(velocity, own[:, None], out=outgoing)
-    np.multiply(velocity, previous[:, None], out=incoming)
+    before = np.subtract(inverse[:, :-1], both)
+    after = np.subtract(inverse[:, 1:], both, out=both)
+    velocity = np.multiply(chords[:, :-1], before[..., None])
+    velocity += np.multiply(chords[:, 1:], after[..., None], out=chords[:, 1:])
+    np.multiply(velocity, own[..., None], out=outgoing)
+    np.multiply(velocity, previous[..., None], out=incoming)
+    return True
 
 
 class _CardinalForm:
