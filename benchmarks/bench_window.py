@@ -90,7 +90,7 @@ def main() -> None:
         print(f"{what:24s}: {args.frames / elapsed:6.1f} frames/s while "
               f"dragging ({1000 * elapsed / args.frames:.1f} ms/frame), "
               f"{per_frame:.0f} bytes uploaded per frame; {window.ctx.info['GL_RENDERER']}")
-        editor._saved_state_id = editor._state_id  # a benchmark: no recovery copy
+        editor.history.mark_saved()  # a benchmark: no recovery copy
         window.close()
 
 

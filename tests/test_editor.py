@@ -97,12 +97,12 @@ def test_3d_drag_stays_in_view_plane_and_alt_moves_along_view_direction():
     editor = Editor(scene_3d())
     key = editor.scene.curves[0].points[2].copy()
     start = window_xy(editor, key)
-    depth_before = editor._ndc_depth(key)
+    depth_before = editor.view.ndc_depth(key)
     drag(editor, start, (start[0] + 30, start[1] - 20))
     moved = editor.scene.curves[0].points[2]
     np.testing.assert_allclose(window_xy(editor, moved), (start[0] + 30, start[1] - 20),
                                atol=1e-6)
-    assert editor._ndc_depth(moved) == pytest.approx(depth_before, abs=1e-9)
+    assert editor.view.ndc_depth(moved) == pytest.approx(depth_before, abs=1e-9)
     # Alt: the projection stays put, the distance to the eye changes.
     before = moved.copy()
     eye = np.array(editor.scene.camera.eye)
@@ -139,7 +139,7 @@ def test_zoom_keeps_the_point_under_the_cursor():
     for scene in (scene_2d(), scene_3d()):
         editor = Editor(scene)
         cursor = (290.0, 75.0)
-        anchor = editor._unproject(editor.to_pixels(*cursor), editor._ndc_depth(
+        anchor = editor.view.unproject(editor.to_pixels(*cursor), editor.view.ndc_depth(
             np.array(scene.camera.target if scene.camera.mode == "3d" else [0, 0, 0.0])))
         editor.scroll(*cursor, 2)
         np.testing.assert_allclose(window_xy(editor, anchor[: 2 if scene.camera.mode == "2d"

@@ -259,7 +259,7 @@ def test_a_slow_to_write_scene_waits_for_a_pause_in_the_edits(tmp_path):
     scene_2d().save(path)
     editor = Editor(Scene.load(path), path)
     recovery = editor.recovery_path()
-    editor._autosave_cost = 2 * editor_files.AUTOSAVE_BUSY_SECONDS   # as if it were large
+    editor.session.recovery.cost = 2 * editor_files.AUTOSAVE_BUSY_SECONDS   # as if it were large
     quiet = editor_files.AUTOSAVE_QUIET_SECONDS
     editor.mouse_down(100, 150, LEFT, time=0.0)
     now = 100.0

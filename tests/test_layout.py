@@ -32,8 +32,6 @@ MAX_CLASS_LINES = 400
 #: with why it is still long. Names only, no lengths: other branches grow some of them in
 #: parallel. The test fails on a new one, and on a listed one that fits (take it off).
 LONG: dict[str, str] = {
-    "viewer/app/editor/facade.py::Editor":  # 1077 lines
-        "the session/controller split waits for the document helper's facade (issue 18)",
     "viewer/app/imgui_panel.py::Panel": "436 lines; the window helper's (issue 17)",
     "viewer/gl/renderer.py::Renderer": "424 lines; the document helper's (issue 18)",
     "viewer/gl/renderer.py::Renderer._draw_curves": "67 lines; the document helper's",

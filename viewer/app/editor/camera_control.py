@@ -131,6 +131,10 @@ class CameraController:
                 up=camera.up, fov=camera.fov, left=left)
         return True
 
+    def forget_cameras(self) -> None:
+        """A new scene came in: the cameras kept for :meth:`toggle_view` were the old one's."""
+        self._cameras.clear()
+
     def toggle_view(self, left: float = 0.0) -> None:
         """Switch between the 2D top view and the 3D perspective view.
 
