@@ -6,8 +6,13 @@ The scene: a random-walk Catmull-Rom curve of ``--keys`` keys (dense, self-cross
 window runs as users run it (``python -m viewer.app.window scene.json``: its own event
 loop, the ImGui panel, the recovery copy written within a second of an edit); its debug
 log (``SPLINEVIEW_WINDOW_LOG``) reports its frame count every 30 frames, and frames per
-second are counted from those records over the drag's wall time. ``--root`` runs another
-tree of the code (an A/B against the code before).
+second are counted from those records over the drag's wall time. Where the frames' time
+went is the log's per-frame records (:mod:`viewer.app.frame_times`, code that has them),
+printed as the mean milliseconds of each phase over the drag's frames. ``--floor`` adds two
+runs without a drag: the same scene with only the marker moving (nothing edited), and an
+empty scene (no curves): what a frame costs with nothing to rebuild. ``--busy`` keeps one
+core busy meanwhile (``bench_peers.busy_core``). ``--root`` runs another tree of the code
+(an A/B against the code before).
 
 Needs a display and xdotool:
 
@@ -64,7 +69,26 @@ def xdotool(*args: str) -> str:
                           timeout=60).stdout
 
 
-def measure(data: dict, key: tuple[int, int], root: Path, seconds: float) -> tuple[float, int]:
+def split(found: list[dict], first: int, last: int) -> dict[str, float]:
+    """Mean milliseconds of each phase over the window's frames ``first..last``."""
+    frames = [r["ms"] for r in found if r["event"] == "frame" and first <= r["frame"] <= last]
+    if not frames:
+        return {}
+    return {name: float(np.mean([f.get(name, 0.0) for f in frames])) for name in frames[-1]}
+
+
+def split_text(ms: dict[str, float]) -> str:
+    if not ms:
+        return "(no per-frame records: code before the frame log)"
+    shown = [f"{name} {value:.1f}" for name, value in ms.items()
+             if name != "total" and value >= 0.05]
+    return f"ms/frame: total {ms['total']:.1f} = " + ", ".join(shown)
+
+
+def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
+            ) -> tuple[float, int, dict[str, float]]:
+    """Frames per second while ``key`` (curve, index) is dragged (None: no drag, the
+    pointer still), autosaves written, and the mean split of those frames."""
     folder = Path(tempfile.mkdtemp())
     (folder / "scene.json").write_text(json.dumps(data))
     log = folder / "window.log"
@@ -83,16 +107,19 @@ def measure(data: dict, key: tuple[int, int], root: Path, seconds: float) -> tup
         xdotool("windowfocus", "--sync", window)
         time.sleep(1.0)
         xdotool("key", "--window", window, "space")        # the marker plays
-        curve, index = key
-        point = data["curves"][curve]["points"][index]
-        x, y = int(point[0]), int(600 - point[1])
-        steps = max(int(seconds / 0.02), 2)
-        words = ["mousemove", "--window", window, str(x), str(y), "mousedown", "1"]
-        for step in range(1, steps):
-            words += ["sleep", "0.02", "mousemove", "--window", window,
-                      str(max(x + int(40 * np.sin(step / 15)), 0)),
-                      str(max(y + int(30 * np.cos(step / 11)), 0))]
-        words += ["mouseup", "1"]
+        if key is None:
+            words = ["mousemove", "--window", window, "700", "300", "sleep", str(seconds)]
+        else:
+            curve, index = key
+            point = data["curves"][curve]["points"][index]
+            x, y = int(point[0]), int(600 - point[1])
+            steps = max(int(seconds / 0.02), 2)
+            words = ["mousemove", "--window", window, str(x), str(y), "mousedown", "1"]
+            for step in range(1, steps):
+                words += ["sleep", "0.02", "mousemove", "--window", window,
+                          str(max(x + int(40 * np.sin(step / 15)), 0)),
+                          str(max(y + int(30 * np.cos(step / 11)), 0))]
+            words += ["mouseup", "1"]
         seen: list[tuple[float, int]] = []
         drag = subprocess.Popen(["xdotool", *words])
         count = len([r for r in records(log) if r["event"] == "stats"])
@@ -106,11 +133,12 @@ def measure(data: dict, key: tuple[int, int], root: Path, seconds: float) -> tup
             if drag.poll() is not None and seen and time.monotonic() - seen[-1][0] > 60:
                 break
             time.sleep(0.02)
-        saves = sum(r["event"] == "autosave" for r in records(log))
+        found = records(log)
+        saves = sum(r["event"] == "autosave" for r in found)
         if len(seen) < 2:
-            return float("nan"), saves
+            return float("nan"), saves, {}
         (t0, f0), (t1, f1) = seen[0], seen[-1]
-        return (f1 - f0) / (t1 - t0), saves
+        return (f1 - f0) / (t1 - t0), saves, split(found, f0, f1)
     finally:
         xdotool("key", "ctrl+q")
         try:
@@ -125,15 +153,33 @@ def main() -> None:
     parser.add_argument("--curves", type=int, default=1000, help="0: skip the page")
     parser.add_argument("--seconds", type=float, default=25.0)
     parser.add_argument("--root", type=Path, default=ROOT)
+    parser.add_argument("--floor", action="store_true",
+                        help="also the frames with nothing edited, and an empty scene")
+    parser.add_argument("--busy", action="store_true", help="one core kept busy meanwhile")
     args = parser.parse_args()
-    runs = [(f"random walk of {args.keys} keys", walk_scene(args.keys), (0, args.keys // 2))]
+    runs = []
+    if args.keys:
+        walk = walk_scene(args.keys)
+        runs.append((f"random walk of {args.keys} keys", walk, (0, args.keys // 2)))
+        if args.floor:
+            runs.append((f"random walk of {args.keys} keys, no drag", walk, None))
     if args.curves:
-        runs.append((f"{args.curves} curves × 8 keys", page_scene(args.curves),
-                     (args.curves - 1, 3)))
-    for label, data, key in runs:
-        rate, saves = measure(data, key, args.root, args.seconds)
-        print(f"{label}: {rate:.1f} frames/s while dragging a key (marker playing, "
-              f"{saves} autosaves), code from {args.root}")
+        page = page_scene(args.curves)
+        runs.append((f"{args.curves} curves × 8 keys", page, (args.curves - 1, 3)))
+        if args.floor:
+            runs.append((f"{args.curves} curves × 8 keys, no drag", page, None))
+    if args.floor:
+        runs.append(("empty scene, no drag", {**walk_scene(4), "curves": []}, None))
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_peers import busy_core
+
+    with busy_core(args.busy):
+        for label, data, key in runs:
+            rate, saves, ms = measure(data, key, args.root, args.seconds)
+            what = "while dragging a key" if key is not None else "with the pointer still"
+            print(f"{label}: {rate:.1f} frames/s {what} (marker playing, {saves} autosaves"
+                  f"{', one core busy' if args.busy else ''}), code from {args.root}\n  "
+                  + split_text(ms), flush=True)
 
 
 if __name__ == "__main__":

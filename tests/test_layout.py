@@ -32,14 +32,10 @@ MAX_CLASS_LINES = 400
 #: with why it is still long. Names only, no lengths: other branches grow some of them in
 #: parallel. The test fails on a new one, and on a listed one that fits (take it off).
 LONG: dict[str, str] = {
-    "viewer/app/imgui_panel.py::Panel": "436 lines; the window helper's (issue 17)",
     "viewer/gl/renderer.py::Renderer": "424 lines; the document helper's (issue 18)",
     "viewer/gl/renderer.py::Renderer._draw_curves": "67 lines; the document helper's",
-    "viewer/app/window.py::Window._install_callbacks": "90 lines; the window helper's",
     "viewer/layers.py::_check_representable": "88 lines; the layer helpers'",
     "splines/surface.py::Surface": "445 lines; the surface helper's, landed on 2026-12-18",
-    "viewer/app/window.py::Window": "542 lines; the window helper's, landed on 2026-12-18",
-    "viewer/app/window.py::Window.__init__": "66 lines; the window helper's",
     "viewer/export/gltf.py::write_gltf": "70 lines; the animation helper's, landed 2026-12-18",
     "viewer/app/cli.py::build_parser": "66 lines of option declarations, one per option",
     "viewer/app/commands_digitize.py::add_parsers": "106 lines of option declarations",

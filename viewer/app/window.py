@@ -12,7 +12,7 @@ Who gets an event: ImGui gets every mouse event (so that its widgets see the mou
 and its text fields lose focus), the editor those that are not ImGui's — a button pressed
 with the pointer on a panel window or while a popup is open belongs to ImGui until it is
 released. Keys and characters wait in an inbox until ImGui has processed every event
-before them (:meth:`Window._dispatch_keys`); then they go to ImGui alone while one of its
+before them (:meth:`viewer.app.window_input.WindowInput.dispatch_keys`); then they go to ImGui alone while one of its
 widgets is active or a question is open (or about to open), else to the editor alone —
 except the window's own chords (Ctrl+Q, Ctrl+S, Ctrl+Shift+S, Ctrl+O:
 :data:`viewer.app.editor.keymap.WINDOW_ACTIONS`), which are always the editor's. Frames
@@ -45,7 +45,6 @@ Example
 
 from __future__ import annotations
 
-import collections
 import copy
 import ctypes
 import dataclasses
@@ -55,7 +54,6 @@ import sys
 import time
 import traceback
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -63,8 +61,10 @@ import moderngl
 import numpy as np
 from PIL import Image
 
-from viewer.app.editor import Editor, keymap
+from viewer.app.editor import Editor
 from viewer.app.editor.posed import PosedView
+from viewer.app.frame_times import FrameTimes
+from viewer.app.window_input import WindowInput
 from viewer.gl.context import GLUnavailableError, attach_window_context, check_gl_error
 from viewer.gl.renderer import Renderer
 from viewer.scene import Scene
@@ -92,27 +92,6 @@ out vec4 color;
 void main() { color = texture(panel, uv); }
 """
 
-_KEY_NAMES: dict[int, str] = {}
-
-
-def _key_names() -> dict[int, str]:
-    import glfw
-
-    if not _KEY_NAMES:
-        for offset in range(26):
-            _KEY_NAMES[glfw.KEY_A + offset] = chr(ord("a") + offset)
-        for digit in range(10):
-            _KEY_NAMES[glfw.KEY_0 + digit] = str(digit)
-            _KEY_NAMES[glfw.KEY_KP_0 + digit] = str(digit)
-        _KEY_NAMES.update({
-            glfw.KEY_TAB: "tab", glfw.KEY_DELETE: "delete", glfw.KEY_BACKSPACE: "backspace",
-            glfw.KEY_ESCAPE: "escape", glfw.KEY_SPACE: "space", glfw.KEY_EQUAL: "equal",
-            glfw.KEY_KP_ADD: "equal", glfw.KEY_MINUS: "minus", glfw.KEY_KP_SUBTRACT: "minus",
-            glfw.KEY_LEFT_BRACKET: "left_bracket", glfw.KEY_RIGHT_BRACKET: "right_bracket",
-        })
-    return _KEY_NAMES
-
-
 _GL_KINDS = ("Buffer", "Texture", "Framebuffer", "Renderbuffer", "VertexArray", "Program")
 
 
@@ -137,18 +116,6 @@ def gl_object_counts(highest_name: int = 4096) -> dict[str, int]:
         is_name = ctypes.CFUNCTYPE(ctypes.c_ubyte, ctypes.c_uint)(address)
         counts[kind] = sum(1 for name in range(1, highest_name + 1) if is_name(name))
     return counts
-
-
-@dataclass(frozen=True)
-class _KeyEvent:
-    """A glfw key (``code``, ``action``, ``mods``) or character (``codepoint``) event,
-    with the ImGui event id it waits for (:meth:`Window._dispatch_keys`)."""
-
-    barrier: int
-    code: int = 0
-    action: int = 0
-    mods: int = 0
-    codepoint: int | None = None
 
 
 def fit_size(size: Sequence[int], area: Sequence[int]) -> tuple[int, int]:
@@ -229,9 +196,6 @@ class Window:
     #: Frames drawn after each event (hover changes show a frame later); frames also go
     #: on while ImGui's input queue or the key inbox holds anything.
     FRAMES_AFTER_EVENT = 3
-    #: ImGui frames a key waits for a question to show (or its field to take the
-    #: keyboard) before it goes to ImGui anyway.
-    MAX_WAIT_FRAMES = 30
     #: At most this many undrawn ImGui frames, and this many seconds of them, before a
     #: drawn frame (:meth:`_ui_frames_until_caught_up`).
     MAX_UNDRAWN_FRAMES = 64
@@ -273,11 +237,7 @@ class Window:
         self.log = _Log(os.environ.get("SPLINEVIEW_WINDOW_LOG"))
         self._target: tuple[moderngl.Framebuffer, Any, Any] | None = None
         self._target_size: tuple[int, int] | None = None
-        self._quad_program = self.ctx.program(vertex_shader=_QUAD_VERTEX,
-                                               fragment_shader=_QUAD_FRAGMENT)
-        self._quad_buffer = self.ctx.buffer(reserve=4 * 4 * 6)
-        self._quad_vao = self.ctx.vertex_array(
-            self._quad_program, [(self._quad_buffer, "2f 2f", "in_position", "in_uv")])
+        self._make_quad()
         self.ui: Any = None
         self.panel: Any = None
         if panel:
@@ -289,14 +249,9 @@ class Window:
         self._uncovered: Any = None       # True once done; before, the panel's last rect
         self._dirty = True
         self._ui_frames = self.FRAMES_AFTER_EVENT
-        self._press_owner: dict[int, str] = {}
-        self._inbox: collections.deque[_KeyEvent] = collections.deque()
-        self._floor = 0          # keys wait until ImGui has processed events before this id
         self._ui_time = time.perf_counter()
-        self._waited = 0
-        self._ends_typing = frozenset({glfw.KEY_ENTER, glfw.KEY_KP_ENTER, glfw.KEY_ESCAPE,
-                                       glfw.KEY_TAB})
         self.clock = _FrameClock()
+        self.times = FrameTimes(self.renderer, bool(self.log.path))
         self.frames = 0
         self._last_time = time.perf_counter()
         self._screenshots = 0
@@ -305,7 +260,16 @@ class Window:
         self._panel_errors: set[str] = set()
         self._shown_title = None
         self.editor.check_recovery()
-        self._install_callbacks()
+        self.input = WindowInput(self)
+        self.input.install()
+
+    def _make_quad(self) -> None:
+        """The textured quad that copies our frame to the window (:meth:`_present`)."""
+        self._quad_program = self.ctx.program(vertex_shader=_QUAD_VERTEX,
+                                              fragment_shader=_QUAD_FRAGMENT)
+        self._quad_buffer = self.ctx.buffer(reserve=4 * 4 * 6)
+        self._quad_vao = self.ctx.vertex_array(
+            self._quad_program, [(self._quad_buffer, "2f 2f", "in_position", "in_uv")])
 
     def _work_area(self) -> tuple[int, int, int, int] | None:
         """The primary monitor's work area ``(x, y, width, height)`` (screen units, the
@@ -332,190 +296,9 @@ class Window:
         name = Path(path).name if path else "untitled"
         return f"splineview - {name}{' *' if modified else ''}"
 
-    # ------------------------------------------------------------------ events
-
-    def _ui_takes_mouse(self, x: float, y: float) -> bool:
-        """A press at window point (x, y) belongs to ImGui: on its windows, or a popup is
-        open (a click outside closes it), or one of its widgets is active."""
-        ui = self.ui
-        if ui is None:
-            return False
-        return ui.over_ui(x, y) or ui.popup_open or ui.item_active
-
-    def _install_callbacks(self) -> None:
-        glfw, editor, ui = self._glfw, self.editor, self.ui
-
-        # NB: glfw.get_cursor_pos asks the X server for the pointer *now*; a button event
-        # queued behind motion events must use the position of the last motion event.
-        self._cursor = glfw.get_cursor_pos(self.handle)
-
-        def event() -> None:
-            self._dirty = True
-            self._ui_frames = self.FRAMES_AFTER_EVENT
-
-        def cursor(_window: Any, x: float, y: float) -> None:
-            self._cursor = (x, y)
-            event()
-            if ui is not None:
-                ui.mouse_pos(x, y)
-                if "ui" in self._press_owner.values():
-                    return
-                if not self._press_owner and self._ui_takes_mouse(x, y):
-                    if editor.hover is not None:      # the pointer went onto the panel
-                        editor.hover = None
-                        editor.view_changed = True
-                    return
-            editor.mouse_move(x, y, self._mods())
-
-        def button(_window: Any, which: int, action: int, mods: int) -> None:
-            x, y = self._cursor
-            event()
-            self.log.write(event="button", button=which, action=action, x=x, y=y, mods=mods)
-            if action == glfw.PRESS:
-                owner = "ui" if self._ui_takes_mouse(x, y) else "editor"
-                self._press_owner[which] = owner
-                if ui is not None:
-                    ui.mouse_button(which, True)
-                if owner == "editor":
-                    editor.mouse_down(x, y, which, mods, time=glfw.get_time())
-            elif action == glfw.RELEASE:
-                owner = self._press_owner.pop(which, "editor")
-                if ui is not None:
-                    ui.mouse_button(which, False)
-                if owner == "editor":
-                    editor.mouse_up(x, y, which, mods)
-
-        def scroll(_window: Any, dx: float, dy: float) -> None:
-            x, y = self._cursor
-            event()
-            if ui is not None and self._ui_takes_mouse(x, y):
-                ui.wheel(dx, dy)
-                return
-            editor.scroll(x, y, dy)
-
-        # Keys and characters wait in the inbox until ImGui has processed every event
-        # that came before them (:meth:`_dispatch_keys` decides who gets each).
-        def key(_window: Any, code: int, _scancode: int, action: int, mods: int) -> None:
-            event()
-            self._inbox.append(_KeyEvent(self._barrier(), code, action, mods))
-
-        def char(_window: Any, codepoint: int) -> None:
-            event()
-            self._inbox.append(_KeyEvent(self._barrier(), codepoint=codepoint))
-
-        def close(_window: Any) -> None:
-            # The close button asks as Ctrl+Q does while there are unsaved edits.
-            event()
-            if not editor.close_requested:
-                glfw.set_window_should_close(self.handle, False)
-                editor.request_close()
-                self._close_if_requested()
-
-        def focus(_window: Any, focused: int) -> None:
-            if ui is not None:
-                event()
-                ui.focus(bool(focused))
-
-        def resized(_window: Any, _width: int, _height: int) -> None:
-            editor.resize(glfw.get_window_size(self.handle),
-                          glfw.get_framebuffer_size(self.handle))
-            event()
-
-        glfw.set_cursor_pos_callback(self.handle, cursor)
-        glfw.set_mouse_button_callback(self.handle, button)
-        glfw.set_scroll_callback(self.handle, scroll)
-        glfw.set_key_callback(self.handle, key)
-        glfw.set_char_callback(self.handle, char)
-        glfw.set_window_focus_callback(self.handle, focus)
-        glfw.set_framebuffer_size_callback(self.handle, resized)
-        glfw.set_window_size_callback(self.handle, resized)
-        glfw.set_window_close_callback(self.handle, close)
-        # NB: keep them alive
-        self._callbacks = (cursor, button, scroll, key, char, focus, resized, close)
-
-    def _barrier(self) -> int:
-        """The id of the next ImGui input event: a key arriving now must wait until ImGui
-        has processed every event before it."""
-        return 0 if self.ui is None else self.ui.next_event_id
-
     def _close_if_requested(self) -> None:
         if self.editor.close_requested:
             self._glfw.set_window_should_close(self.handle, True)
-
-    def _key_owner(self) -> str:
-        """Who gets the next key: ``"ui"`` (a widget is active or a modal question is
-        open), ``"wait"`` (the editor asked a question that the panel shows on its next
-        frame, or its file-name field is about to take the keyboard) or ``"editor"``."""
-        ui = self.ui
-        if ui is None:
-            return "editor"
-        if self.panel is not None and self.panel.awaiting_field:
-            return "wait"
-        if ui.wants_keyboard:
-            return "ui"
-        if self.editor.prompt is not None:
-            return "wait"
-        return "editor"
-
-    def _dispatch_keys(self) -> None:
-        """Hand the inbox's keys and characters to ImGui or the editor, in order.
-
-        Each waits until ImGui has processed every event before it (a click into a text
-        field, an Enter that closed one), so who owns the keyboard is known: keys typed
-        into a field or a question go to ImGui alone and never reach the shortcuts; the
-        others go to the editor alone (so Tab switches the view and never moves ImGui's
-        focus into a field). Releases, modifiers and keys no shortcut uses (Enter, arrows,
-        Home ...) always go to ImGui, so it never holds a key down. After Enter, Escape
-        or Tab given to ImGui the rest waits again: they end or move the typing.
-        """
-        glfw, ui, editor = self._glfw, self.ui, self.editor
-        names = _key_names()
-        while self._inbox:
-            item = self._inbox[0]
-            if ui is not None and not ui.processed(max(item.barrier, self._floor)):
-                return
-            owner = self._key_owner()
-            if owner == "wait":
-                self._waited += 1
-                if self._waited < self.MAX_WAIT_FRAMES:
-                    return
-                owner = "ui"          # never hold the keyboard back for good
-            self._waited = 0
-            self._inbox.popleft()
-            self._dirty = True
-            self._ui_frames = self.FRAMES_AFTER_EVENT
-            if item.codepoint is not None:
-                if owner == "ui":
-                    ui.char(item.codepoint)
-                continue
-            down = item.action != glfw.RELEASE
-            name = names.get(item.code) if down else None
-            binding = keymap.lookup(name, item.mods) if name is not None else None
-            chord = binding is not None and binding.action in keymap.WINDOW_ACTIONS
-            if ui is not None and (name is None or (owner == "ui" and not chord)):
-                ui.key(item.code, down, item.mods)
-                if down and item.code in self._ends_typing:
-                    self._floor = ui.next_event_id
-                    return
-                continue
-            if name is None:
-                continue
-            editor.key(name, item.mods)
-            self._close_if_requested()
-
-    def _input_pending(self) -> bool:
-        """Keys in the inbox, or events ImGui has still to process: keep drawing frames."""
-        return bool(self._inbox) or (self.ui is not None and self.ui.queued_events > 0)
-
-    def _mods(self) -> int:
-        glfw, handle = self._glfw, self.handle
-        mods = 0
-        for bit, keys in ((glfw.MOD_SHIFT, (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT)),
-                          (glfw.MOD_CONTROL, (glfw.KEY_LEFT_CONTROL, glfw.KEY_RIGHT_CONTROL)),
-                          (glfw.MOD_ALT, (glfw.KEY_LEFT_ALT, glfw.KEY_RIGHT_ALT))):
-            if any(glfw.get_key(handle, k) == glfw.PRESS for k in keys):
-                mods |= bit
-        return mods
 
     # ------------------------------------------------------------------ drawing
 
@@ -553,10 +336,15 @@ class Window:
         self._quad_vao.render(moderngl.TRIANGLES, vertices=6)
 
     def frame(self) -> bool:
-        """Draw one frame (if the window is not minimized) and swap; False if skipped."""
+        """Draw one frame (if the window is not minimized) and swap; False if skipped.
+
+        With the debug log on, each frame writes where its time went
+        (:class:`FrameTimes`): a ``{"event": "frame", "ms": {...}}`` line."""
         glfw, editor = self._glfw, self.editor
         began = time.perf_counter()
-        self._dispatch_keys()
+        times = self.times
+        times.start(began)
+        self.input.dispatch_keys()
         editor.tick(began - self._last_time)
         self._last_time = began
         size = tuple(int(v) for v in glfw.get_framebuffer_size(self.handle))
@@ -564,10 +352,12 @@ class Window:
             return False
         if size != editor.framebuffer_size:
             editor.resize(glfw.get_window_size(self.handle), size)
+        times.mark("editor")
         if self.ui is not None:
             # NB: the panel first: what its widgets change is drawn in this same frame.
             self._ui_frames_until_caught_up(size, began)
             self._uncover_once()
+            times.mark("panel")
         target = self._framebuffer(size)
         target.use()
         # NB: the renderer keeps every curve in one batch across frames; the editor's
@@ -576,24 +366,36 @@ class Window:
         # NB: with animation.object, the posed view (a view, never an edit): only the
         # moving object's keys change from frame to frame.
         scene, document = self.posed.shown(editor) or (editor.scene, editor.document)
-        self.renderer.draw(scene, size, document=document, overlays=[editor.overlay_layer()])
+        overlay = editor.overlay_layer()
+        times.mark("overlays")
+        self.renderer.draw(scene, size, document=document, overlays=[overlay])
+        times.mark("draw")
         self.bytes_uploaded = self.renderer.batch.bytes_uploaded
         if self.ui is not None:
             self.ui.render(size)
+            times.mark("imgui")
         if editor.screenshot_requested:
             editor.screenshot_requested = False
             self._screenshot(target, size)
         self._present(size)
         check_gl_error(self.ctx, "after drawing a window frame")
+        times.finish(self.ctx)
         glfw.swap_buffers(self.handle)
+        times.mark("swap")
         self.frames += 1
         self.clock.tick(began, time.perf_counter())
-        if self.log.path and self.frames % 30 == 1:
+        self._log_frame(size)
+        return True
+
+    def _log_frame(self, size: tuple[int, int]) -> None:
+        if not self.log.path:
+            return
+        self.log.write(event="frame", frame=self.frames, ms=self.times.record())
+        if self.frames % 30 == 1:
             self.log.write(event="stats", frame=self.frames, gl_objects=gl_object_counts(),
                            framebuffer=list(size), bytes_uploaded=self.bytes_uploaded)
-        if self.log.path and self.panel is not None:
+        if self.panel is not None:
             self._log_changes("widgets", self.panel.widgets, frame=self.frames)
-        return True
 
     def _ui_frames_until_caught_up(self, size: tuple[int, int], began: float) -> None:
         """Begin this frame's ImGui frame and build the panel, after as many undrawn ImGui
@@ -603,7 +405,7 @@ class Window:
         text, one press or release of a button), so that widgets see each change;
         typing 30 letters would take 30 drawn frames, seconds on a loaded machine. Undrawn
         frames (the panel built, nothing rendered) give it those frames quickly, each
-        with the keys the inbox can hand on before it (:meth:`_dispatch_keys`).
+        with the keys the inbox can hand on before it (:meth:`WindowInput.dispatch_keys <viewer.app.window_input.WindowInput.dispatch_keys>`).
         """
         ui, editor = self.ui, self.editor
         steps = 0
@@ -612,13 +414,13 @@ class Window:
             ui.new_frame(editor.window_size, size, now - self._ui_time)
             self._ui_time = now
             self._draw_panel()
-            waiting = ui.queued_events > 0 or bool(self._inbox)
+            waiting = ui.queued_events > 0 or bool(self.input.inbox)
             if (not waiting or steps >= self.MAX_UNDRAWN_FRAMES
                     or now - began > self.UNDRAWN_SECONDS):
                 return
             ui.end_frame_undrawn()
             steps += 1
-            self._dispatch_keys()
+            self.input.dispatch_keys()
 
     def _uncover_once(self) -> None:
         """Once the panel has its size (the same two frames running: ImGui sizes an
@@ -706,7 +508,8 @@ class Window:
                        framebuffer=list(glfw.get_framebuffer_size(self.handle)))
         try:
             while not glfw.window_should_close(self.handle):
-                if self.editor.playing or self._ui_frames > 0 or self._input_pending():
+                self.times.waiting()
+                if self.editor.playing or self._ui_frames > 0 or self.input.pending():
                     glfw.poll_events()
                     self._dirty = self._dirty or self.editor.playing
                 else:
@@ -714,9 +517,11 @@ class Window:
                     # The timeout is also the autosave check's period. Never while input
                     # waits (ImGui's queue trickles): it would wait for the next event.
                     glfw.wait_events_timeout(1 / 30)
+                self.times.events()
                 self._after_events()
+                self.times.autosaved()
                 if (self._dirty or self.editor.view_changed or self._ui_frames > 0
-                        or self.editor.screenshot_requested or self._input_pending()):
+                        or self.editor.screenshot_requested or self.input.pending()):
                     self._dirty = self.editor.view_changed = False
                     self._ui_frames = max(self._ui_frames - 1, 0)
                     self.frame()
