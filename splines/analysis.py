@@ -335,9 +335,39 @@ def _squared_speed(coeffs: np.ndarray) -> np.ndarray:
     )
 
 
-def _length_intervals(
-    coeffs: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class LengthTable:
+    """The adaptive Gauss–Legendre partition of a piecewise cubic's arc length.
+
+    Attributes
+    ----------
+    coeffs : ndarray, shape (segments, 4, dim)
+        The curve it was made for.
+    segment, lo, hi, length : ndarray, each (intervals,)
+        The accepted intervals sorted by segment then ``lo``, and the length of each.
+    first : ndarray, shape (segments,)
+        Each segment's first two-half estimate: their sum sets every interval's tolerance.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]], dtype=float)
+    >>> round(float(length_table(line).length.sum()), 12)
+    5.0
+    """
+
+    coeffs: np.ndarray
+    segment: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    length: np.ndarray
+    first: np.ndarray
+
+    def intervals(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.segment, self.lo, self.hi, self.length
+
+
+def length_table(coeffs: np.ndarray, previous: LengthTable | None = None) -> LengthTable:
     """Adaptive Gauss–Legendre partition of every segment, vectorized over intervals.
 
     Each round integrates every open interval as a whole and as two halves; an interval is
@@ -346,17 +376,37 @@ def _length_intervals(
     intervals of all segments: no Python loop over segments, and smooth segments are done
     after the first round.
 
-    Returns
-    -------
-    segment, lo, hi, length : ndarray, each (intervals,)
-        The accepted intervals sorted by segment then ``lo``, and the length of each
-        (the two-half estimate).
+    With ``previous`` (the table of the same number of segments before an edit), only the
+    segments whose coefficients differ are integrated again; the others keep their
+    intervals. Its tolerance is the one a table made afresh would use (from every segment's
+    first estimate, kept per segment: :attr:`LengthTable.first`), so it is as accurate;
+    the two may differ by rounding (numpy's sums round by batch), which can tip an interval
+    at the tolerance's edge into one more bisection.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]] * 2, dtype=float)
+    >>> moved = line.copy(); moved[1, 2] = [6, 8]
+    >>> again = length_table(moved, previous=length_table(line))
+    >>> bool(np.allclose(again.length, length_table(moved).length, rtol=1e-15, atol=0))
+    True
+    >>> round(float(again.length.sum()), 12)
+    15.0
     """
-    derivative = _squared_speed(coeffs)
-    segments = coeffs.shape[0]
-    segment = np.arange(segments)
-    lo = np.zeros(segments)
-    hi = np.ones(segments)
+    c = _as_coeffs(coeffs)
+    derivative = _squared_speed(c)
+    segments = c.shape[0]
+    if previous is not None and previous.coeffs.shape == c.shape:
+        segment = np.flatnonzero((previous.coeffs != c).reshape(segments, -1).any(axis=1))
+        first = previous.first.copy()
+    else:
+        previous = None
+        segment = np.arange(segments)
+        first = np.empty(segments)
+    changed = segment
+    lo = np.zeros(len(segment))
+    hi = np.ones(len(segment))
     whole = _speed_integral(derivative, segment, lo, hi)
     accepted: list[tuple[np.ndarray, ...]] = []
     tol_per_unit = None
@@ -367,7 +417,8 @@ def _length_intervals(
         halves = left + right
         if tol_per_unit is None:
             # Total from the first refinement; the parameter widths add up to `segments`.
-            tol_per_unit = _LENGTH_RTOL * float(halves.sum()) / segments
+            first[segment] = halves
+            tol_per_unit = _LENGTH_RTOL * float(first.sum()) / segments
         done = np.abs(halves - whole) <= tol_per_unit * (hi - lo)
         if depth == _MAX_DEPTH:
             done[:] = True
@@ -379,9 +430,19 @@ def _length_intervals(
         lo = np.stack([lo[refine], mid[refine]], axis=1).ravel()
         hi = np.stack([mid[refine], hi[refine]], axis=1).ravel()
         whole = np.stack([left[refine], right[refine]], axis=1).ravel()
+    if previous is not None:
+        kept = ~np.isin(previous.segment, changed)
+        accepted.append(tuple(part[kept] for part in previous.intervals()))
     segment, lo, hi, length = (np.concatenate(parts) for parts in zip(*accepted, strict=True))
     order = np.lexsort((lo, segment))
-    return segment[order], lo[order], hi[order], length[order]
+    return LengthTable(c, segment[order], lo[order], hi[order], length[order], first)
+
+
+def _length_intervals(
+    coeffs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(segment, lo, hi, length)`` of :func:`length_table`'s accepted intervals."""
+    return length_table(coeffs).intervals()
 
 
 def segment_lengths(coeffs: np.ndarray) -> np.ndarray:
@@ -481,7 +542,8 @@ def arc_length_parameters(coeffs: np.ndarray, count: int) -> np.ndarray:
     return np.maximum.accumulate(t)
 
 
-def parameters_at_lengths(coeffs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+def parameters_at_lengths(coeffs: np.ndarray, lengths: np.ndarray,
+                          table: LengthTable | None = None) -> np.ndarray:
     """Parameters ``t`` where the arc length from the start reaches ``lengths``.
 
     The inverse of :func:`lengths_at_parameters`, by the same Newton inversion as
@@ -493,6 +555,8 @@ def parameters_at_lengths(coeffs: np.ndarray, lengths: np.ndarray) -> np.ndarray
     coeffs : array_like, shape (segments, 4, dim)
     lengths : array_like, shape (n,)
         Arc lengths from the start, any order.
+    table : LengthTable, optional
+        ``length_table(coeffs)``, when the caller keeps it (asked again and again).
 
     Returns
     -------
@@ -510,7 +574,7 @@ def parameters_at_lengths(coeffs: np.ndarray, lengths: np.ndarray) -> np.ndarray
     wanted = np.atleast_1d(np.asarray(lengths, dtype=np.float64))
     if wanted.ndim != 1 or not np.isfinite(wanted).all():
         raise ValueError("lengths: expected a 1D array of finite numbers")
-    intervals = _length_intervals(c)
+    intervals = (table if table is not None else length_table(c)).intervals()
     total = float(intervals[3].sum())
     if not total > 0.0:
         return np.zeros_like(wanted)

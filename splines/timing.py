@@ -333,6 +333,10 @@ class Motion:
         at (``ease_to``) the key spent speeding up or slowing down (:func:`ease`).
     easing : str
         A named easing of the whole pass (:data:`EASINGS`), applied first.
+    previous : Motion, optional
+        The motion of this curve before an edit: with constant speed only the segments
+        the edit changed are measured again (:func:`analysis.length_table
+        <splines.analysis.length_table>`).
 
     Attributes
     ----------
@@ -356,7 +360,7 @@ class Motion:
 
     def __init__(self, curve, times: ArrayLike | None = None, *, duration: float = 4.0,
                  speed: str = "keys", ease_from: ArrayLike = 0.0, ease_to: ArrayLike = 0.0,
-                 easing: str = "linear") -> None:
+                 easing: str = "linear", previous: Motion | None = None) -> None:
         if speed not in SPEEDS:
             raise ValueError(f"speed: expected one of {', '.join(SPEEDS)}, got {speed!r}")
         if speed == "constant" and times is not None:
@@ -386,8 +390,12 @@ class Motion:
                  and not self.ease_to.any() and speed == "keys")
         self.keys = timed_keys(curve, self.times) if plain else None
         self._coefficients = self.path.coefficients()
+        self._lengths = None
         if speed == "constant":
-            self.length = float(self.path.arc_length())
+            table = getattr(previous, "_lengths", None)
+            self._lengths = analysis.length_table(self._coefficients, previous=table)
+            self.length = float(np.bincount(self._lengths.segment, weights=self._lengths.length,
+                                            minlength=len(self._coefficients)).sum())
 
     # -- time → parameter ---------------------------------------------------------------
 
@@ -404,7 +412,8 @@ class Motion:
         tau = self._seconds(time)
         fraction, rate = ease((tau - self.start) / self.duration, *self._global_ease)
         if self.speed_mode == "constant":
-            t = analysis.parameters_at_lengths(self._coefficients, fraction * self.length)
+            t = analysis.parameters_at_lengths(self._coefficients, fraction * self.length,
+                                               table=self._lengths)
             speed = np.linalg.norm(self.path.evaluate(t, nu=1).reshape(len(t), -1), axis=1)
             ds = self.length * rate / self.duration
             return t, np.divide(ds, speed, out=np.zeros_like(ds), where=speed > 0)

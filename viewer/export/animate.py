@@ -57,9 +57,14 @@ _SHAPES = {
 }
 
 
-def scene_motion(scene: Any, index: int | None = None) -> Motion:
+def scene_motion(scene: Any, index: int | None = None, *, curve: Any = None,
+                 previous: Motion | None = None) -> Motion:
     """The :class:`splines.timing.Motion` of curve ``index`` (default: the path,
     ``animation.curve``) under the scene's animation settings.
+
+    ``curve`` is the curve's built form when the caller has it (the editor's document);
+    ``previous`` its motion before an edit, whose arc-length table is kept for the
+    segments the edit left alone (:class:`~splines.timing.Motion`).
 
     Examples
     --------
@@ -77,8 +82,9 @@ def scene_motion(scene: Any, index: int | None = None) -> Motion:
     spec = scene.curves[index]
     speed = animation.speed or ("keys" if spec.times is not None else "constant")
     try:
-        return Motion(spec.to_curve(), spec.times, duration=animation.duration, speed=speed,
-                      ease_to=spec.ease_to, ease_from=spec.ease_from, easing=animation.easing)
+        return Motion(spec.to_curve() if curve is None else curve, spec.times,
+                      duration=animation.duration, speed=speed, ease_to=spec.ease_to,
+                      ease_from=spec.ease_from, easing=animation.easing, previous=previous)
     except ValueError as error:
         raise ValueError(f"curves[{index}].{error}") from None
 

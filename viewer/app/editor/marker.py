@@ -11,6 +11,8 @@ version of the curve and of the animation settings.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .cache import CurveCache
@@ -42,6 +44,7 @@ class AnimationMarker:
         self.visible = False
         self.speed = 1.0
         self.phase = 0.0
+        self._last: dict[int, Any] = {}     # curve index → its last motion
 
     def toggle(self) -> None:
         """Play or pause; the marker shows from the first play on."""
@@ -73,11 +76,15 @@ class AnimationMarker:
         settings = scene.animation
 
         def build():
+            # NB: the motion before this edit keeps the arc lengths of what it left alone.
+            curve, previous = self.cache.curve(index), self._last.get(index)
             try:
-                return scene_motion(scene, index)
+                motion = scene_motion(scene, index, curve=curve, previous=previous)
             except ValueError:
-                return Motion(self.cache.curve(index), duration=settings.duration,
-                              speed="constant")
+                motion = Motion(curve, duration=settings.duration, speed="constant",
+                                previous=previous)
+            self._last[index] = motion
+            return motion
 
         key = f"motion:{settings.duration!r}:{settings.speed}:{settings.easing}"
         return self.cache.memo(index, key, build)
