@@ -395,15 +395,17 @@ def length_table(coeffs: np.ndarray, previous: LengthTable | None = None) -> Len
     15.0
     """
     c = _as_coeffs(coeffs)
-    derivative = _squared_speed(c)
     segments = c.shape[0]
     if previous is not None and previous.coeffs.shape == c.shape:
         segment = np.flatnonzero((previous.coeffs != c).reshape(segments, -1).any(axis=1))
         first = previous.first.copy()
+        derivative = np.zeros((segments, 5))
+        derivative[segment] = _squared_speed(c[segment])
     else:
         previous = None
         segment = np.arange(segments)
         first = np.empty(segments)
+        derivative = _squared_speed(c)
     changed = segment
     lo = np.zeros(len(segment))
     hi = np.ones(len(segment))
@@ -430,12 +432,17 @@ def length_table(coeffs: np.ndarray, previous: LengthTable | None = None) -> Len
         lo = np.stack([lo[refine], mid[refine]], axis=1).ravel()
         hi = np.stack([mid[refine], hi[refine]], axis=1).ravel()
         whole = np.stack([left[refine], right[refine]], axis=1).ravel()
-    if previous is not None:
-        kept = ~np.isin(previous.segment, changed)
-        accepted.append(tuple(part[kept] for part in previous.intervals()))
     segment, lo, hi, length = (np.concatenate(parts) for parts in zip(*accepted, strict=True))
     order = np.lexsort((lo, segment))
-    return LengthTable(c, segment[order], lo[order], hi[order], length[order], first)
+    parts = [segment[order], lo[order], hi[order], length[order]]
+    if previous is not None:
+        # The unchanged segments' intervals, in order; the new ones go in between.
+        was_changed = np.zeros(segments, bool)
+        was_changed[changed] = True
+        kept = [part[~was_changed[previous.segment]] for part in previous.intervals()]
+        at = np.searchsorted(kept[0], parts[0], side="left")
+        parts = [np.insert(old, at, new) for old, new in zip(kept, parts, strict=True)]
+    return LengthTable(c, *parts, first)
 
 
 def _length_intervals(
