@@ -82,8 +82,9 @@ def _bezier_points(coeffs: np.ndarray) -> np.ndarray:
 
 def _geometry_scale(coeffs: np.ndarray) -> float:
     """Diagonal of the bounding box of all Bezier control points (the curve's size)."""
-    control = _bezier_points(coeffs).reshape(-1, coeffs.shape[2])
-    return float(np.linalg.norm(control.max(axis=0) - control.min(axis=0)))
+    # NB: one contiguous row per coordinate: numpy reduces those twice as fast as columns.
+    control = np.moveaxis(_bezier_points(coeffs), -1, 0).reshape(coeffs.shape[2], -1)
+    return float(np.linalg.norm(control.max(axis=1) - control.min(axis=1)))
 
 
 def _split_parameter(t: np.ndarray, segments: int) -> tuple[np.ndarray, np.ndarray]:
@@ -629,10 +630,12 @@ def _invert_lengths(c: np.ndarray, target: np.ndarray,
     span = length[interval]
     fraction = np.divide(wanted, span, out=np.zeros_like(wanted), where=span > 0)
     u = u_lo + fraction * (u_hi - u_lo)
-    derivative = _squared_speed(c)
+    # NB: the speed of the segments the targets fall in only.
+    rows, row = np.unique(k, return_inverse=True)
+    derivative = _squared_speed(c[rows])
     start = lo[interval]
     for _ in range(60):
-        residual = _speed_integral(derivative, k, start, u) - wanted
+        residual = _speed_integral(derivative, row, start, u) - wanted
         converged = np.abs(residual) <= 1e-14 * total
         if converged.all():
             break
@@ -767,11 +770,15 @@ def _horner(poly: np.ndarray, u: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------------------
 
 
-def _tangents(coeffs: np.ndarray, k: np.ndarray, u: np.ndarray, size: float) -> np.ndarray:
-    """Unit tangents (n, 3); where P' vanishes, the direction of travel from P'', P'''."""
+def _tangents(coeffs: np.ndarray, k: np.ndarray, u: np.ndarray, size: float,
+              last: bool = True) -> np.ndarray:
+    """Unit tangents (n, 3); where P' vanishes, the direction of travel from P'', P'''.
+
+    ``coeffs`` may hold some of the curve's segments only (``k`` indexes them); ``last``
+    says whether its last row is the curve's last segment."""
     d1, d2, d3 = (_evaluate(coeffs, k, u, nu) for nu in (1, 2, 3))
     # At the very end of the curve the curve arrives: the limit of P'/|P'| there is −P''.
-    arriving = (u == 1.0) & (k == coeffs.shape[0] - 1)
+    arriving = (u == 1.0) & (k == coeffs.shape[0] - 1) & last
     d2 = np.where(arriving[:, None], -d2, d2)
     derivatives = np.stack([d1, d2, d3])
     norms = np.linalg.norm(derivatives, axis=-1)
@@ -911,10 +918,20 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         raise ValueError(f"coeffs: frames need a 2D or 3D curve, got dim = {dim}")
     segments = c.shape[0]
     requested = _as_parameters(t, segments)
-    coeffs3 = c if dim == 3 else np.concatenate([c, np.zeros((segments, 4, 1))], axis=2)
-
-    size = _geometry_scale(coeffs3)
-    plane = _plane_normal(coeffs3, dim == 2)
+    size = _geometry_scale(c)      # NB: a 2D curve's z = 0 adds nothing to the diagonal
+    if dim == 2:
+        # NB: the RMF of a planar curve is (T, n × T, n) in closed form (below); a 2D
+        # curve's n is +z, and only the segments asked for are lifted to z = 0.
+        k, u = _split_parameter(requested, segments)
+        rows, k = np.unique(k, return_inverse=True)
+        lifted = np.concatenate([c[rows], np.zeros((len(rows), 4, 1))], axis=2)
+        last = bool(len(rows)) and rows[-1] == segments - 1
+        tangent = _tangents(lifted, k, u, size, last=last)
+        normal = np.cross(np.array([0.0, 0.0, 1.0]), tangent)
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        return tangent, normal, np.cross(tangent, normal)
+    coeffs3 = c
+    plane = _plane_normal(coeffs3, False)
     if plane is not None:
         # NB: a planar curve's plane normal is itself rotation-minimizing (constant and
         # ⊥ T), so its RMF is (T, n × T, n) in closed form: no stepping from t = 0.

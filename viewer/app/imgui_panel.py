@@ -13,8 +13,9 @@ and turns what the user does with them into editor calls — the same calls the 
 - overlays (with the continuity markers' colour legend), animation (play, speed,
   position), sketching (the fitting tolerance in pixels);
 - the frame rate, the view, unsaved state, the last status and any error;
-- the editor's questions (:attr:`Editor.prompt`) as modal popups (:mod:`.imgui_popups`): Save As and Open (a
-  file name, and the scene files of its folder), overwrite?, restore a recovery copy?
+- the editor's questions (:attr:`Editor.prompt`) as modal popups (:mod:`.imgui_popups`,
+  with the help window): Save As and Open (a file name, and the scene files of its
+  folder), overwrite?, restore a recovery copy?
 
 A slider held or a number being typed is one undo step (:meth:`Editor.begin_gesture`).
 :attr:`Panel.widgets` keeps where each named widget was drawn (window units), which the

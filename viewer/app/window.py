@@ -8,14 +8,9 @@ sketched) and the ImGui panel, and copies it to the window. All curves live in t
 renderer's one :class:`viewer.gl.batch.CurveBatch`; after an edit only the edited curves'
 changed key records are written.
 
-Who gets an event: ImGui gets every mouse event (so that its widgets see the mouse leave
-and its text fields lose focus), the editor those that are not ImGui's — a button pressed
-with the pointer on a panel window or while a popup is open belongs to ImGui until it is
-released. Keys and characters wait in an inbox until ImGui has processed every event
-before them (:meth:`viewer.app.window_input.WindowInput.dispatch_keys`); then they go to ImGui alone while one of its
-widgets is active or a question is open (or about to open), else to the editor alone —
-except the window's own chords (Ctrl+Q, Ctrl+S, Ctrl+Shift+S, Ctrl+O:
-:data:`viewer.app.editor.keymap.WINDOW_ACTIONS`), which are always the editor's. Frames
+Who gets an event, mouse, key or character, is :mod:`viewer.app.window_input`'s: ImGui
+when the pointer is on the panel or a widget or question has the keyboard, else the
+editor, and the window's own chords (Ctrl+Q, Ctrl+S ...) always the editor. Frames
 are drawn on events only, plus a few after each, and go on while ImGui's input queue
 (which it takes a few events a frame) or the inbox holds anything; undrawn ImGui frames
 empty that queue quickly (:meth:`Window._ui_frames_until_caught_up`).
@@ -31,7 +26,9 @@ and offers a newer one when it opens. Failed saves and screenshots are shown in 
 
 Debugging: with ``SPLINEVIEW_WINDOW_LOG=file`` the window appends JSON lines to ``file``:
 ``{"event": "ready", ...}`` once it shows, ``{"event": "stats", "gl_objects": {...}}``
-every 30 frames (live GL names of each kind, counted with ``glIs*``), one line per save,
+every 30 frames (live GL names of each kind, counted with ``glIs*``), ``{"event": "frame",
+"ms": {...}}`` every frame (where its time went: :mod:`viewer.app.frame_times`), one line
+per save,
 autosave, screenshot (or failure), error, prompt, camera change and close, and
 ``{"event": "widgets", "widgets": {name: [x0, y0, x1, y1]}}`` whenever the panel's layout
 changed (window units; what tests click). ``SPLINEVIEW_SCREENSHOT_DIR`` says where P
@@ -405,7 +402,8 @@ class Window:
         text, one press or release of a button), so that widgets see each change;
         typing 30 letters would take 30 drawn frames, seconds on a loaded machine. Undrawn
         frames (the panel built, nothing rendered) give it those frames quickly, each
-        with the keys the inbox can hand on before it (:meth:`WindowInput.dispatch_keys <viewer.app.window_input.WindowInput.dispatch_keys>`).
+        with the keys the inbox can hand on before it
+        (:meth:`~viewer.app.window_input.WindowInput.dispatch_keys`).
         """
         ui, editor = self.ui, self.editor
         steps = 0

@@ -346,7 +346,8 @@ class Controller:
         index = self.active_curve
         return panel.panel_rows(panel.PanelState(
             self.scene, index, self.session.curve(index).segments if index is not None else 0,
-            self.selection, self.animation.speed, self.animation.visible, self.session.modified, self.status))
+            self.selection, self.animation.speed, self.animation.visible, self.session.modified,
+            self.status))
 
     def _slide(self, row: PanelRow, x: float) -> None:
         self.edits.slide_parameter(row.parameter, panel.slider_value(row, x), self._drag)

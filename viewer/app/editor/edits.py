@@ -327,7 +327,7 @@ class Edits:
         self.status = f"curve {index} key {key}: " + ", ".join(f"{v:.6g}" for v in position)
         return True
 
-    # ------------------------------------------------------------------ surfaces (the panel's Surface section)
+    # ---------------------------------------------- surfaces (the panel's Surface section)
 
     @property
     def active_surface(self) -> int | None:
