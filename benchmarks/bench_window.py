@@ -9,6 +9,8 @@ methods, as the window's glfw callbacks would send it; each frame re-solves/upda
 curve, updates the GPU buffer (only the changed key bytes for local kinds) and draws and swaps.
 The view is the one a user gets: the scenes' keys run under the panel, so the window frames
 them beside it when it opens (figures before that change were of the full 800 × 600 view).
+``--split`` prints where the frames' time went (:mod:`viewer.app.frame_times`: the drag's
+editor calls, then the frame's phases), means over the frames.
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ def main() -> None:
                              "autosave on (the loop's own call each frame)")
     parser.add_argument("--profile", action="store_true",
                         help="print where the frames' time goes (cProfile, top entries)")
+    parser.add_argument("--split", action="store_true",
+                        help="print the mean milliseconds of each phase of a frame")
     args = parser.parse_args()
     x = np.linspace(0, 800, args.keys)
     points = np.stack([x, 300 + 200 * np.sin(x / 7.0)], axis=1)
@@ -61,6 +65,11 @@ def main() -> None:
         scene.save(f"{folder}/scene.json")
         window = Window(scene, f"{folder}/scene.json", visible=True)
         editor = window.editor
+        if args.split:
+            from viewer.app.frame_times import FrameTimes
+
+            window.times = FrameTimes(window.renderer, True)
+        splits = []
         if args.walk:
             editor.toggle_playing()
         for _ in range(3):      # the panel takes its size; a curve under it is framed beside
@@ -75,10 +84,14 @@ def main() -> None:
             profile.enable()
         began = time.perf_counter()
         for frame in range(args.frames):
+            moved = time.perf_counter()
             editor.mouse_move(wx + 0.5 * frame, wy - 0.3 * frame)
+            moved = time.perf_counter() - moved
             if args.walk:
                 window._after_events()      # autosave, as the loop calls it every turn
             window.frame()
+            if args.split:
+                splits.append({**window.times.record(), "drag": 1000 * moved})
         window.ctx.finish()
         elapsed = time.perf_counter() - began
         if profile is not None:
@@ -90,6 +103,10 @@ def main() -> None:
         print(f"{what:24s}: {args.frames / elapsed:6.1f} frames/s while "
               f"dragging ({1000 * elapsed / args.frames:.1f} ms/frame), "
               f"{per_frame:.0f} bytes uploaded per frame; {window.ctx.info['GL_RENDERER']}")
+        if splits:
+            mean = {name: float(np.mean([s[name] for s in splits])) for name in splits[0]}
+            print("  ms/frame: " + ", ".join(f"{name} {value:.1f}" for name, value in
+                                             mean.items() if value >= 0.05))
         editor.history.mark_saved()  # a benchmark: no recovery copy
         window.close()
 

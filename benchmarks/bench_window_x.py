@@ -58,10 +58,24 @@ def page_scene(count: int) -> dict:
             "bounds": [0, 0, 800, 600]}, "curves": curves}
 
 
-def records(log: Path) -> list[dict]:
-    if not log.exists():
-        return []
-    return [json.loads(line) for line in log.read_text().splitlines() if line.strip()]
+class Log:
+    """The window's log, read as it grows (only the new lines parsed: the window writes one
+    a frame, and parsing all of it every poll would take the window's CPU)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path, self.offset, self.records, self.stats = path, 0, [], []
+
+    def __call__(self) -> list[dict]:
+        if self.path.exists():
+            with open(self.path, "rb") as file:
+                file.seek(self.offset)
+                data = file.read()
+            complete = data[:data.rfind(b"\n") + 1]
+            self.offset += len(complete)
+            new = [json.loads(line) for line in complete.splitlines() if line.strip()]
+            self.records += new
+            self.stats += [record for record in new if record["event"] == "stats"]
+        return self.records
 
 
 def xdotool(*args: str) -> str:
@@ -92,12 +106,13 @@ def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
     folder = Path(tempfile.mkdtemp())
     (folder / "scene.json").write_text(json.dumps(data))
     log = folder / "window.log"
+    records = Log(log)
     env = {**os.environ, "SPLINEVIEW_WINDOW_LOG": str(log), "PYTHONPATH": str(root)}
     process = subprocess.Popen([sys.executable, "-m", "viewer.app.window", "scene.json"],
                                cwd=folder, env=env, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
-        while not any(r["event"] == "ready" for r in records(log)):
+        while not any(r["event"] == "ready" for r in records()):
             if time.monotonic() > deadline or process.poll() is not None:
                 raise SystemExit(f"the window did not start: {process.stderr.read()}")
             time.sleep(0.1)
@@ -122,18 +137,20 @@ def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
             words += ["mouseup", "1"]
         seen: list[tuple[float, int]] = []
         drag = subprocess.Popen(["xdotool", *words])
-        count = len([r for r in records(log) if r["event"] == "stats"])
+        records()
+        count = len(records.stats)
         # NB: the log counts frames by 30: from the first count seen during the drag to
         # the last, which may come just after it (the window drains its events first).
         while drag.poll() is None or len(seen) < 2:
-            found = [r for r in records(log) if r["event"] == "stats"]
+            records()
+            found = records.stats
             if len(found) > count:
                 count = len(found)
                 seen.append((time.monotonic(), found[-1]["frame"]))
             if drag.poll() is not None and seen and time.monotonic() - seen[-1][0] > 60:
                 break
             time.sleep(0.02)
-        found = records(log)
+        found = records()
         saves = sum(r["event"] == "autosave" for r in found)
         if len(seen) < 2:
             return float("nan"), saves, {}

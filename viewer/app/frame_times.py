@@ -10,13 +10,13 @@ A frame's record, in milliseconds of wall time:
 - ``overlays``: the editor's overlay layer (hover, selection, the marker ...);
 - ``layers``: the renderer building the scene's layers (or reusing the last frame's);
 - ``draw``: the renderer's GL calls, less ``layers``;
-- ``imgui``: ImGui's draw lists rendered;
-- ``raster``: waiting for the GL to finish what was asked (llvmpipe rasterizes here),
-  the copy to the window included;
-- ``swap``: the buffer swap; ``total``: the frame, from its start to after the swap.
+- ``imgui``: ImGui's draw lists rendered, and the frame copied to the window;
+- ``swap``: the buffer swap, which waits for the GL to finish the frame: with llvmpipe,
+  its rasterization (the GL calls before only queue the work);
+- ``total``: the frame, from its start to after the swap.
 
-Timing asks the GL to finish before the swap (``raster``), so it is on only with the
-log (``SPLINEVIEW_WINDOW_LOG``).
+The marks only read the clock (nothing waits for the GL), and only with the log on
+(``SPLINEVIEW_WINDOW_LOG``).
 """
 
 from __future__ import annotations
@@ -40,13 +40,13 @@ class FrameTimes:
     Examples
     --------
     >>> times = FrameTimes(None, True)
-    >>> times.start(time.perf_counter()); times.mark("editor"); times.finish(None)
+    >>> times.start(time.perf_counter()); times.mark("editor"); times.mark("swap")
     >>> sorted(times.record())[:3]
     ['autosave', 'drag', 'draw']
     """
 
     PHASES = ("events", "drag", "autosave", "editor", "panel", "overlays", "layers",
-              "draw", "imgui", "raster", "swap")
+              "draw", "imgui", "swap")
 
     def __init__(self, renderer: Any, enabled: bool) -> None:
         self.enabled = enabled
@@ -101,13 +101,6 @@ class FrameTimes:
             now = time.perf_counter()
             self._ms[name] += 1000.0 * (now - self._last)
             self._last = now
-
-    def finish(self, ctx: Any) -> None:
-        """Wait for the GL to finish the frame (``raster``), if timing."""
-        if self.enabled:
-            if ctx is not None:
-                ctx.finish()
-            self.mark("raster")
 
     def record(self) -> dict[str, float]:
         """This frame's milliseconds by phase (and ``total``), rounded to 0.01 ms."""
