@@ -10,9 +10,11 @@ A frame's record, in milliseconds of wall time:
 - ``overlays``: the editor's overlay layer (hover, selection, the marker ...);
 - ``layers``: the renderer building the scene's layers (or reusing the last frame's);
 - ``draw``: the renderer's GL calls, less ``layers``;
-- ``imgui``: ImGui's draw lists rendered, and the frame copied to the window;
-- ``swap``: the buffer swap, which waits for the GL to finish the frame: with llvmpipe,
-  its rasterization (the GL calls before only queue the work);
+- ``imgui``: ImGui's draw lists rendered;
+- ``present``: our frame copied to the window (a textured quad): it reads the frame, so
+  it waits for the GL to finish it — with llvmpipe, its rasterization (the GL calls
+  before only queue the work);
+- ``swap``: the buffer swap;
 - ``total``: the frame, from its start to after the swap.
 
 The marks only read the clock (nothing waits for the GL), and only with the log on
@@ -46,7 +48,7 @@ class FrameTimes:
     """
 
     PHASES = ("events", "drag", "autosave", "editor", "panel", "overlays", "layers",
-              "draw", "imgui", "swap")
+              "draw", "imgui", "present", "swap")
 
     def __init__(self, renderer: Any, enabled: bool) -> None:
         self.enabled = enabled

@@ -370,12 +370,13 @@ class Window:
         self.bytes_uploaded = self.renderer.batch.bytes_uploaded
         if self.ui is not None:
             self.ui.render(size)
+            times.mark("imgui")
         if editor.screenshot_requested:
             editor.screenshot_requested = False
             self._screenshot(target, size)
         self._present(size)
         check_gl_error(self.ctx, "after drawing a window frame")
-        times.mark("imgui")
+        times.mark("present")
         glfw.swap_buffers(self.handle)
         times.mark("swap")
         self.frames += 1
