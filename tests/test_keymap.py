@@ -81,8 +81,10 @@ def test_lookup_falls_back_from_shift_and_ignores_alt():
 
 def test_every_binding_reaches_an_editor_method_that_does_something(tmp_path):
     for binding in keymap.BINDINGS:
-        assert callable(getattr(Editor, binding.action, None)), binding
         editor = editor_with_selection(tmp_path)
+        # NB: on an editor, not its class: the class holds most actions as Shared
+        # descriptors that reach the part (session, edits, controller) doing the work.
+        assert callable(getattr(editor, binding.action, None)), binding
         if binding.action in ("undo", "redo"):
             editor.key("x")                        # something to undo
             if binding.action == "redo":
