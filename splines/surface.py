@@ -528,225 +528,11 @@ def _bezier_form(cu: np.ndarray, cv: np.ndarray, net: np.ndarray, weights: np.nd
     return result
 
 
-class Surface:
-    """A bicubic spline surface: the tensor product of two curve kinds.
-
-    Parameters
-    ----------
-    kind : str or (str, str)
-        A curve kind whose geometry comes from its keys (``natural``, ``cardinal``,
-        ``catmull-rom``, ``kochanek-bartels``, ``bezier``, ``b-spline``), or a pair
-        ``(kind_u, kind_v)``.
-    net : array_like, (rows, cols, 3)
-        The control net; rows run along u, columns along v (``net[i][j]``: i along u).
-        Bezier directions need ``3m + 1`` keys (``3m`` closed).
-    closed : bool or (bool, bool)
-        Periodic in u and/or v.
-    weights : array_like, (rows, cols), optional
-        Positive weights: a rational surface (homogeneous coordinates).
-    **params
-        The curve kinds' parameters (``tension``, ``bias``, ``continuity``, ``ends``;
-        ``alpha`` only 0): each goes to the direction(s) whose kind takes it; a pair
-        ``(u, v)`` gives each direction its own (``tension=(0.2, 0.7)``).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import splines as sp
-    >>> net = np.zeros((4, 4, 3)); net[..., 0], net[..., 1] = np.mgrid[0:4, 0:4]
-    >>> s = sp.Surface("bezier", net)
-    >>> s.evaluate(0.5, 0.5).tolist(), s.normal(0.5, 0.5).tolist()
-    ([1.5, 1.5, 0.0], [0.0, 0.0, 1.0])
+class _SurfaceEvaluation:
+    """What a :class:`Surface`'s Bezier form computes: points, partial derivatives,
+    normals, curvatures, samples and isocurves (the evaluation half of Surface, which
+    builds that form: ``_power``, ``_homogeneous``, ``weights``, ``patches``, ``closed``).
     """
-
-    def __init__(self, kind, net: ArrayLike, closed=(False, False), weights=None, **params) -> None:
-        self.kinds = _kind_pair(kind)
-        self.closed = _bool_pair(closed, "closed")
-        net_array = _net_array(net)
-        rows, cols, _ = net_array.shape
-        unknown = sorted(set(params) - {f for k in self.kinds for f in kind_info(k).fields})
-        if unknown:
-            raise ValueError(
-                f"{unknown[0]}: not a parameter of {' or '.join(dict.fromkeys(self.kinds))}"
-            )
-        self.params = dict(params)
-        self._operators = (
-            _operator_for("u", self.kinds[0], rows, self.closed[0], params),
-            _operator_for("v", self.kinds[1], cols, self.closed[1], params),
-        )
-        self.weights = None if weights is None else _weight_array(weights, (rows, cols))
-        self.net = net_array
-        self.net.setflags(write=False)
-        if self.weights is not None:
-            self.weights.setflags(write=False)
-        cu, cv = self._operators
-        self._homogeneous = _bezier_form(cu, cv, net_array, self.weights)
-        self._homogeneous.setflags(write=False)
-        self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
-
-    def patches_touched(self, rows: ArrayLike, cols: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """The patches whose Bezier form depends on net rows ``rows`` or columns ``cols``:
-        ``(patch indices along u, along v)``, sorted. Read off the operators' non-zero
-        entries, so each kind's own reach: a b-spline point touches at most 4 × 4 patches,
-        a Bezier point 1 or 2 per direction, a natural spline's (global) every one.
-
-        Examples
-        --------
-        >>> net = np.random.default_rng(0).random((32, 32, 3))
-        >>> [a.tolist() for a in Surface("b-spline", net).patches_touched([10], [0])]
-        [[8, 9, 10, 11], [0, 1]]
-        """
-        cu, cv = self._operators
-        return (np.flatnonzero((cu[:, :, np.asarray(rows, dtype=np.intp)] != 0).any(axis=(1, 2))),
-                np.flatnonzero((cv[:, :, np.asarray(cols, dtype=np.intp)] != 0).any(axis=(1, 2))))
-
-    def moved(self, net: ArrayLike, changed: ArrayLike, weights: ArrayLike | None = None
-              ) -> tuple[Surface, tuple[np.ndarray, np.ndarray]]:
-        """This surface with the net (and weights) replaced where ``changed`` says, only the
-        patches those points touch converted again (:meth:`patches_touched`).
-
-        Parameters
-        ----------
-        net : (rows, cols, 3)
-            The new net, of this one's shape; it differs from :attr:`net` (and ``weights``
-            from :attr:`weights`) only at the points ``changed`` lists.
-        changed : (k, 2) int
-            Net indices ``(i, j)`` of the points that moved.
-        weights : (rows, cols), optional
-            The new weights of a rational surface (None: unchanged).
-
-        Returns
-        -------
-        surface : Surface
-            Equal to ``Surface(kinds, net, ...)`` to rounding (the touched patches' sums run
-            over the net's window that reaches them, not the whole net).
-        touched : (patch indices along u, along v)
-            Every patch outside their product is this surface's, bit for bit.
-
-        Examples
-        --------
-        >>> net = np.random.default_rng(0).random((32, 32, 3))
-        >>> s = Surface("b-spline", net)
-        >>> net[10, 12] += 0.5
-        >>> moved, (tu, tv) = s.moved(net, [[10, 12]])
-        >>> np.allclose(moved.to_bezier(), Surface("b-spline", net).to_bezier(), atol=1e-15)
-        True
-        >>> len(tu) * len(tv), s.patches[0] * s.patches[1]
-        (16, 961)
-        """
-        net_array = _net_array(net)
-        if net_array.shape != self.net.shape:
-            raise ValueError(f"net: expected shape {self.net.shape} (this surface's), "
-                             f"got {net_array.shape}")
-        if weights is None:
-            new_weights = self.weights
-        elif self.weights is None:
-            raise ValueError("weights: this surface is not rational; build a new Surface")
-        else:
-            new_weights = _weight_array(weights, self.net.shape[:2])
-        where = np.asarray(changed, dtype=np.intp).reshape(-1, 2)
-        rows, cols = self.net.shape[:2]
-        if len(where) and not ((where >= 0).all() and (where[:, 0] < rows).all()
-                               and (where[:, 1] < cols).all()):
-            bad = where[~((where >= 0).all(axis=1) & (where[:, 0] < rows) & (where[:, 1] < cols))]
-            raise ValueError(f"changed: net index {bad[0].tolist()} is outside the "
-                             f"{rows} x {cols} net")
-        touched_u, touched_v = self.patches_touched(np.unique(where[:, 0]),
-                                                    np.unique(where[:, 1]))
-        cu, cv = self._operators
-        homogeneous = np.array(self._homogeneous)
-        if len(touched_u) and len(touched_v):
-            cu_t, cv_t = cu[touched_u], cv[touched_v]
-            # NB: only the net's window these patches read: rows and columns whose
-            # operator entries are not all zero.
-            window_u = np.flatnonzero((cu_t != 0).any(axis=(0, 1)))
-            window_v = np.flatnonzero((cv_t != 0).any(axis=(0, 1)))
-            part = _bezier_form(
-                cu_t[:, :, window_u], cv_t[:, :, window_v],
-                net_array[np.ix_(window_u, window_v)],
-                None if new_weights is None else new_weights[np.ix_(window_u, window_v)],
-                first=(int(touched_u[0]), int(touched_v[0])))
-            homogeneous[np.ix_(touched_u, touched_v)] = part
-        surface = object.__new__(Surface)
-        surface.kinds, surface.closed, surface.params = self.kinds, self.closed, self.params
-        surface._operators = self._operators
-        surface.weights = None if new_weights is None else np.array(new_weights)
-        surface.net = net_array
-        surface.net.setflags(write=False)
-        if surface.weights is not None:
-            surface.weights.setflags(write=False)
-        homogeneous.setflags(write=False)
-        surface._homogeneous = homogeneous
-        surface._scale = float(np.ptp(net_array.reshape(-1, 3), axis=0).max()) or 1.0
-        return surface, (touched_u, touched_v)
-
-    # -- the data ---------------------------------------------------------------------------
-
-    @cached_property
-    def _power(self) -> np.ndarray:
-        """Power coefficients per patch, ``A = M_B · B · M_Bᵀ`` (``[i, j, a, b]`` multiplies
-        ``u^(3-a) v^(3-b)``), made on first evaluation (sampling does not need them)."""
-        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-            along_u = np.tensordot(BEZIER, self._homogeneous, axes=(1, 2))  # (a, i, j, q, x)
-            power = np.tensordot(along_u, BEZIER, axes=(3, 1))  # (a, i, j, x, b)
-        power = np.ascontiguousarray(power.transpose(1, 2, 0, 4, 3))
-        power.setflags(write=False)
-        return power
-
-    @cached_property
-    def _patch_scale(self) -> np.ndarray:
-        """``(pu, pv)``: each patch's size (its Bezier points' largest extent), or the
-        net's for a patch collapsed to a point."""
-        points = self.to_bezier().reshape(*self.patches, 16, 3)
-        size = np.ptp(points, axis=2).max(axis=-1)
-        return np.where(size > 0, size, self._scale)
-
-    @property
-    def patches(self) -> tuple[int, int]:
-        """``(pu, pv)``: patches along u and along v."""
-        return self._homogeneous.shape[0], self._homogeneous.shape[1]
-
-    @property
-    def rational(self) -> bool:
-        """True when the surface has weights that are not all equal to one."""
-        return self.weights is not None and bool(np.any(self.weights != 1.0))
-
-    def to_bezier(self) -> np.ndarray:
-        """Exact bicubic Bezier control points per patch, ``(pu, pv, 4, 4, 3)``.
-
-        ``[i, j, a, b]``: patch (i, j), point a along u, b along v. For a rational surface
-        these are the Euclidean points of the rational patch; :meth:`bezier_weights` gives
-        the weights.
-        """
-        h = self._homogeneous
-        if self.weights is None:
-            return h[..., :3].copy()
-        return h[..., :3] / h[..., 3:]
-
-    def bezier_weights(self) -> np.ndarray:
-        """``(pu, pv, 4, 4)`` weights of the Bezier patches: all ones when not rational."""
-        return np.array(self._homogeneous[..., 3])
-
-    def bezier_window(self, along_u: ArrayLike, along_v: ArrayLike
-                      ) -> tuple[np.ndarray, np.ndarray]:
-        """The Bezier points ``(a, b, 4, 4, 3)`` and weights ``(a, b, 4, 4)`` of the patches
-        ``along_u × along_v`` (patch indices), as :meth:`to_bezier` and
-        :meth:`bezier_weights` give them.
-
-        Examples
-        --------
-        >>> s = Surface("b-spline", np.random.default_rng(0).random((6, 6, 3)))
-        >>> points, _ = s.bezier_window([1], [0, 2])
-        >>> np.array_equal(points, s.to_bezier()[[1]][:, [0, 2]])
-        True
-        """
-        h = self._homogeneous[np.ix_(np.asarray(along_u, dtype=np.intp),
-                                     np.asarray(along_v, dtype=np.intp))]
-        if self.weights is None:
-            return h[..., :3].copy(), h[..., 3].copy()
-        return h[..., :3] / h[..., 3:], h[..., 3].copy()
-
-    # -- evaluation -------------------------------------------------------------------------
 
     def _locate(self, u: ArrayLike, v: ArrayLike):
         u = np.asarray(u, dtype=float)
@@ -985,6 +771,225 @@ class Surface:
         if self.weights is None:
             return BezierSpline(points[:, :3], closed=closed)
         return RationalBezierCurve(points[:, :3] / points[:, 3:], points[:, 3], closed=closed)
+
+
+class Surface(_SurfaceEvaluation):
+    """A bicubic spline surface: the tensor product of two curve kinds.
+
+    Parameters
+    ----------
+    kind : str or (str, str)
+        A curve kind whose geometry comes from its keys (``natural``, ``cardinal``,
+        ``catmull-rom``, ``kochanek-bartels``, ``bezier``, ``b-spline``), or a pair
+        ``(kind_u, kind_v)``.
+    net : array_like, (rows, cols, 3)
+        The control net; rows run along u, columns along v (``net[i][j]``: i along u).
+        Bezier directions need ``3m + 1`` keys (``3m`` closed).
+    closed : bool or (bool, bool)
+        Periodic in u and/or v.
+    weights : array_like, (rows, cols), optional
+        Positive weights: a rational surface (homogeneous coordinates).
+    **params
+        The curve kinds' parameters (``tension``, ``bias``, ``continuity``, ``ends``;
+        ``alpha`` only 0): each goes to the direction(s) whose kind takes it; a pair
+        ``(u, v)`` gives each direction its own (``tension=(0.2, 0.7)``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import splines as sp
+    >>> net = np.zeros((4, 4, 3)); net[..., 0], net[..., 1] = np.mgrid[0:4, 0:4]
+    >>> s = sp.Surface("bezier", net)
+    >>> s.evaluate(0.5, 0.5).tolist(), s.normal(0.5, 0.5).tolist()
+    ([1.5, 1.5, 0.0], [0.0, 0.0, 1.0])
+    """
+
+    def __init__(self, kind, net: ArrayLike, closed=(False, False), weights=None, **params) -> None:
+        self.kinds = _kind_pair(kind)
+        self.closed = _bool_pair(closed, "closed")
+        net_array = _net_array(net)
+        rows, cols, _ = net_array.shape
+        unknown = sorted(set(params) - {f for k in self.kinds for f in kind_info(k).fields})
+        if unknown:
+            raise ValueError(
+                f"{unknown[0]}: not a parameter of {' or '.join(dict.fromkeys(self.kinds))}"
+            )
+        self.params = dict(params)
+        self._operators = (
+            _operator_for("u", self.kinds[0], rows, self.closed[0], params),
+            _operator_for("v", self.kinds[1], cols, self.closed[1], params),
+        )
+        self.weights = None if weights is None else _weight_array(weights, (rows, cols))
+        self.net = net_array
+        self.net.setflags(write=False)
+        if self.weights is not None:
+            self.weights.setflags(write=False)
+        cu, cv = self._operators
+        self._homogeneous = _bezier_form(cu, cv, net_array, self.weights)
+        self._homogeneous.setflags(write=False)
+        self._scale = float(np.ptp(self.net.reshape(-1, 3), axis=0).max()) or 1.0
+
+    def patches_touched(self, rows: ArrayLike, cols: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The patches whose Bezier form depends on net rows ``rows`` or columns ``cols``:
+        ``(patch indices along u, along v)``, sorted. Read off the operators' non-zero
+        entries, so each kind's own reach: a b-spline point touches at most 4 × 4 patches,
+        a Bezier point 1 or 2 per direction, a natural spline's (global) every one.
+
+        Examples
+        --------
+        >>> net = np.random.default_rng(0).random((32, 32, 3))
+        >>> [a.tolist() for a in Surface("b-spline", net).patches_touched([10], [0])]
+        [[8, 9, 10, 11], [0, 1]]
+        """
+        cu, cv = self._operators
+        return (np.flatnonzero((cu[:, :, np.asarray(rows, dtype=np.intp)] != 0).any(axis=(1, 2))),
+                np.flatnonzero((cv[:, :, np.asarray(cols, dtype=np.intp)] != 0).any(axis=(1, 2))))
+
+    def moved(self, net: ArrayLike, changed: ArrayLike, weights: ArrayLike | None = None
+              ) -> tuple[Surface, tuple[np.ndarray, np.ndarray]]:
+        """This surface with the net (and weights) replaced where ``changed`` says, only the
+        patches those points touch converted again (:meth:`patches_touched`).
+
+        Parameters
+        ----------
+        net : (rows, cols, 3)
+            The new net, of this one's shape; it differs from :attr:`net` (and ``weights``
+            from :attr:`weights`) only at the points ``changed`` lists.
+        changed : (k, 2) int
+            Net indices ``(i, j)`` of the points that moved.
+        weights : (rows, cols), optional
+            The new weights of a rational surface (None: unchanged).
+
+        Returns
+        -------
+        surface : Surface
+            Equal to ``Surface(kinds, net, ...)`` to rounding (the touched patches' sums run
+            over the net's window that reaches them, not the whole net).
+        touched : (patch indices along u, along v)
+            Every patch outside their product is this surface's, bit for bit.
+
+        Examples
+        --------
+        >>> net = np.random.default_rng(0).random((32, 32, 3))
+        >>> s = Surface("b-spline", net)
+        >>> net[10, 12] += 0.5
+        >>> moved, (tu, tv) = s.moved(net, [[10, 12]])
+        >>> np.allclose(moved.to_bezier(), Surface("b-spline", net).to_bezier(), atol=1e-15)
+        True
+        >>> len(tu) * len(tv), s.patches[0] * s.patches[1]
+        (16, 961)
+        """
+        net_array = _net_array(net)
+        if net_array.shape != self.net.shape:
+            raise ValueError(f"net: expected shape {self.net.shape} (this surface's), "
+                             f"got {net_array.shape}")
+        if weights is None:
+            new_weights = self.weights
+        elif self.weights is None:
+            raise ValueError("weights: this surface is not rational; build a new Surface")
+        else:
+            new_weights = _weight_array(weights, self.net.shape[:2])
+        where = np.asarray(changed, dtype=np.intp).reshape(-1, 2)
+        rows, cols = self.net.shape[:2]
+        if len(where) and not ((where >= 0).all() and (where[:, 0] < rows).all()
+                               and (where[:, 1] < cols).all()):
+            bad = where[~((where >= 0).all(axis=1) & (where[:, 0] < rows) & (where[:, 1] < cols))]
+            raise ValueError(f"changed: net index {bad[0].tolist()} is outside the "
+                             f"{rows} x {cols} net")
+        touched_u, touched_v = self.patches_touched(np.unique(where[:, 0]),
+                                                    np.unique(where[:, 1]))
+        cu, cv = self._operators
+        homogeneous = np.array(self._homogeneous)
+        if len(touched_u) and len(touched_v):
+            cu_t, cv_t = cu[touched_u], cv[touched_v]
+            # NB: only the net's window these patches read: rows and columns whose
+            # operator entries are not all zero.
+            window_u = np.flatnonzero((cu_t != 0).any(axis=(0, 1)))
+            window_v = np.flatnonzero((cv_t != 0).any(axis=(0, 1)))
+            part = _bezier_form(
+                cu_t[:, :, window_u], cv_t[:, :, window_v],
+                net_array[np.ix_(window_u, window_v)],
+                None if new_weights is None else new_weights[np.ix_(window_u, window_v)],
+                first=(int(touched_u[0]), int(touched_v[0])))
+            homogeneous[np.ix_(touched_u, touched_v)] = part
+        surface = object.__new__(Surface)
+        surface.kinds, surface.closed, surface.params = self.kinds, self.closed, self.params
+        surface._operators = self._operators
+        surface.weights = None if new_weights is None else np.array(new_weights)
+        surface.net = net_array
+        surface.net.setflags(write=False)
+        if surface.weights is not None:
+            surface.weights.setflags(write=False)
+        homogeneous.setflags(write=False)
+        surface._homogeneous = homogeneous
+        surface._scale = float(np.ptp(net_array.reshape(-1, 3), axis=0).max()) or 1.0
+        return surface, (touched_u, touched_v)
+
+    # -- the data ---------------------------------------------------------------------------
+
+    @cached_property
+    def _power(self) -> np.ndarray:
+        """Power coefficients per patch, ``A = M_B · B · M_Bᵀ`` (``[i, j, a, b]`` multiplies
+        ``u^(3-a) v^(3-b)``), made on first evaluation (sampling does not need them)."""
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            along_u = np.tensordot(BEZIER, self._homogeneous, axes=(1, 2))  # (a, i, j, q, x)
+            power = np.tensordot(along_u, BEZIER, axes=(3, 1))  # (a, i, j, x, b)
+        power = np.ascontiguousarray(power.transpose(1, 2, 0, 4, 3))
+        power.setflags(write=False)
+        return power
+
+    @cached_property
+    def _patch_scale(self) -> np.ndarray:
+        """``(pu, pv)``: each patch's size (its Bezier points' largest extent), or the
+        net's for a patch collapsed to a point."""
+        points = self.to_bezier().reshape(*self.patches, 16, 3)
+        size = np.ptp(points, axis=2).max(axis=-1)
+        return np.where(size > 0, size, self._scale)
+
+    @property
+    def patches(self) -> tuple[int, int]:
+        """``(pu, pv)``: patches along u and along v."""
+        return self._homogeneous.shape[0], self._homogeneous.shape[1]
+
+    @property
+    def rational(self) -> bool:
+        """True when the surface has weights that are not all equal to one."""
+        return self.weights is not None and bool(np.any(self.weights != 1.0))
+
+    def to_bezier(self) -> np.ndarray:
+        """Exact bicubic Bezier control points per patch, ``(pu, pv, 4, 4, 3)``.
+
+        ``[i, j, a, b]``: patch (i, j), point a along u, b along v. For a rational surface
+        these are the Euclidean points of the rational patch; :meth:`bezier_weights` gives
+        the weights.
+        """
+        h = self._homogeneous
+        if self.weights is None:
+            return h[..., :3].copy()
+        return h[..., :3] / h[..., 3:]
+
+    def bezier_weights(self) -> np.ndarray:
+        """``(pu, pv, 4, 4)`` weights of the Bezier patches: all ones when not rational."""
+        return np.array(self._homogeneous[..., 3])
+
+    def bezier_window(self, along_u: ArrayLike, along_v: ArrayLike
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """The Bezier points ``(a, b, 4, 4, 3)`` and weights ``(a, b, 4, 4)`` of the patches
+        ``along_u × along_v`` (patch indices), as :meth:`to_bezier` and
+        :meth:`bezier_weights` give them.
+
+        Examples
+        --------
+        >>> s = Surface("b-spline", np.random.default_rng(0).random((6, 6, 3)))
+        >>> points, _ = s.bezier_window([1], [0, 2])
+        >>> np.array_equal(points, s.to_bezier()[[1]][:, [0, 2]])
+        True
+        """
+        h = self._homogeneous[np.ix_(np.asarray(along_u, dtype=np.intp),
+                                     np.asarray(along_v, dtype=np.intp))]
+        if self.weights is None:
+            return h[..., :3].copy(), h[..., 3].copy()
+        return h[..., :3] / h[..., 3:], h[..., 3].copy()
 
     # -- analysis ---------------------------------------------------------------------------
 
