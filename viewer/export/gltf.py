@@ -231,53 +231,75 @@ def write_gltf(scene: Any, path: str | os.PathLike[str]) -> str:
     animation = scene.animation
     motion = scene_motion(scene)
     table = animation_table(scene)
-    origin = (object_origin(scene) if animation.object is not None
-              else np.zeros(3))
     gltf = lib.GLTF2(asset=lib.Asset(version="2.0", generator="splineview"))
     buffer = _Buffer(gltf, lib)
     offset = -motion.start if motion.start < 0 else 0.0
     extras: dict[str, Any] = {"rotation_rate": float(animation.rate),
                               "orientation": animation.orientation}
-    if motion.keys is not None:
-        keys = motion.keys
-        key_times = keys.times
-        triples = np.stack([_lift(keys.in_tangents), _lift(keys.values),
-                            _lift(keys.out_tangents)], axis=1).reshape(-1, 3)
-        extras["translation"] = "exact: the path's key times and Hermite tangents"
-    else:
-        key_times = _with_joint_times(motion, table.times)
-        # NB: one-sided velocities, so a corner in time (a KB continuity ≠ 0, a per-key
-        # ease) stays a corner: glTF keeps a key's in- and out-tangents apart.
-        step = 1e-9 * motion.duration
-        arriving = _lift(motion.velocity(np.maximum(key_times - step, motion.start)))
-        leaving = _lift(motion.velocity(np.minimum(key_times + step, motion.end)))
-        triples = np.stack([arriving, _lift(motion.position(key_times)), leaving],
-                           axis=1).reshape(-1, 3)
-        extras["translation"] = (f"sampled at {animation.rate:g} per second and at every "
-                                 "key, with exact velocities (eased or constant-speed timing)")
+    key_times, triples, extras["translation"] = _translation_keys(motion, table, animation)
     if offset:
         extras["time_offset"] = offset
+    gltf.meshes = _meshes(scene, motion, buffer, lib)
+    object_node = lib.Node(name="object", translation=[float(v) for v in table.positions[0]],
+                           rotation=[float(v) for v in table.quaternions[0]],
+                           mesh=0 if animation.object is not None else None)
+    gltf.nodes = [object_node, lib.Node(name="path", mesh=len(gltf.meshes) - 1)]
+    gltf.scenes = [lib.Scene(nodes=[0, 1])]
+    gltf.scene = 0
+    gltf.animations = [_animation(buffer, lib, key_times + offset, triples,
+                                  table.times + offset, table.quaternions)]
+    gltf.asset.extras = extras
+    while len(buffer.data) % 4:
+        buffer.data.append(0)
+    gltf.buffers = [lib.Buffer(byteLength=len(buffer.data))]
+    gltf.set_binary_blob(bytes(buffer.data))
+    _atomic_write(target, b"".join(gltf.save_to_bytes()))
+    return (f"{len(key_times)} translation keys, {len(table.times)} rotation samples at "
+            f"{animation.rate:g} per second")
 
+
+def _translation_keys(motion: Any, table: Any, animation: Any
+                      ) -> tuple[np.ndarray, np.ndarray, str]:
+    """The CUBICSPLINE translation keys: their times, their (in-tangent, value,
+    out-tangent) triples as rows, and how they were made (for the asset's extras)."""
+    if motion.keys is not None:
+        keys = motion.keys
+        triples = np.stack([_lift(keys.in_tangents), _lift(keys.values),
+                            _lift(keys.out_tangents)], axis=1).reshape(-1, 3)
+        return keys.times, triples, "exact: the path's key times and Hermite tangents"
+    key_times = _with_joint_times(motion, table.times)
+    # NB: one-sided velocities, so a corner in time (a KB continuity ≠ 0, a per-key
+    # ease) stays a corner: glTF keeps a key's in- and out-tangents apart.
+    step = 1e-9 * motion.duration
+    arriving = _lift(motion.velocity(np.maximum(key_times - step, motion.start)))
+    leaving = _lift(motion.velocity(np.minimum(key_times + step, motion.end)))
+    triples = np.stack([arriving, _lift(motion.position(key_times)), leaving],
+                       axis=1).reshape(-1, 3)
+    return key_times, triples, (f"sampled at {animation.rate:g} per second and at every "
+                                "key, with exact velocities (eased or constant-speed timing)")
+
+
+def _meshes(scene: Any, motion: Any, buffer: _Buffer, lib: Any) -> list[Any]:
+    """The object's mesh (when the scene names one) and the path as a line strip, last."""
     meshes = []
-    if animation.object is not None:
+    if scene.animation.object is not None:
+        origin = object_origin(scene)
         meshes.append(lib.Mesh(name="object", primitives=[_object_mesh(scene, buffer, origin)]))
     path_points = _lift(motion.path.sample(_PER_SEGMENT))
     path_accessor = buffer.add(path_points, "VEC3", _ARRAY_BUFFER, bounds=True)
     meshes.append(lib.Mesh(name="path", primitives=[
         lib.Primitive(attributes=lib.Attributes(POSITION=path_accessor), mode=_LINE_STRIP)]))
-    gltf.meshes = meshes
+    return meshes
 
-    key_input = buffer.add(key_times + offset, "SCALAR", bounds=True)
+
+def _animation(buffer: _Buffer, lib: Any, key_times: np.ndarray, triples: np.ndarray,
+               rotation_times: np.ndarray, quaternions: np.ndarray) -> Any:
+    """Node 0's animation: translation by CUBICSPLINE keys, rotation by LINEAR samples."""
+    key_input = buffer.add(key_times, "SCALAR", bounds=True)
     key_output = buffer.add(triples, "VEC3")
-    rotation_input = buffer.add(table.times + offset, "SCALAR", bounds=True)
-    rotation_output = buffer.add(table.quaternions, "VEC4")
-    object_node = lib.Node(name="object", translation=[float(v) for v in table.positions[0]],
-                           rotation=[float(v) for v in table.quaternions[0]],
-                           mesh=0 if animation.object is not None else None)
-    gltf.nodes = [object_node, lib.Node(name="path", mesh=len(meshes) - 1)]
-    gltf.scenes = [lib.Scene(nodes=[0, 1])]
-    gltf.scene = 0
-    gltf.animations = [lib.Animation(
+    rotation_input = buffer.add(rotation_times, "SCALAR", bounds=True)
+    rotation_output = buffer.add(quaternions, "VEC4")
+    return lib.Animation(
         name="path",
         samplers=[lib.AnimationSampler(input=key_input, output=key_output,
                                        interpolation="CUBICSPLINE"),
@@ -287,12 +309,4 @@ def write_gltf(scene: Any, path: str | os.PathLike[str]) -> str:
                       node=0, path="translation")),
                   lib.AnimationChannel(sampler=1, target=lib.AnimationChannelTarget(
                       node=0, path="rotation"))],
-    )]
-    gltf.asset.extras = extras
-    while len(buffer.data) % 4:
-        buffer.data.append(0)
-    gltf.buffers = [lib.Buffer(byteLength=len(buffer.data))]
-    gltf.set_binary_blob(bytes(buffer.data))
-    _atomic_write(target, b"".join(gltf.save_to_bytes()))
-    return (f"{len(key_times)} translation keys, {len(table.times)} rotation samples at "
-            f"{animation.rate:g} per second")
+    )
