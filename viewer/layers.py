@@ -528,36 +528,7 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
     if bad.size:
         raise PictureError(place(int(bad[0])), "the curve's keys overflow float64 here: its "
                            "coordinates are too large for the spline's arithmetic")
-    tangents, tangent_curves = [], []
-    for index, curve in enumerate(curves):
-        # NB: only tangents computed on the CPU go to the GPU as numbers; the others are
-        # made there from keys already checked below (and are cheap to skip here).
-        info = REGISTRY.get(curve.kind)
-        if info is None or info.tangents != "cpu":
-            continue
-        for name in ("tangents_in", "tangents_out"):
-            values = getattr(curve, name, None)
-            if values is not None:
-                tangents.append(np.asarray(values, dtype=np.float64))
-                tangent_curves.append(index)
-    if tangents:
-        values = np.concatenate(_same_dim(tangents))
-        lengths = np.array([len(t) for t in tangents])
-        first = np.repeat(np.cumsum(lengths) - lengths, lengths)
-        where = np.stack([np.repeat(tangent_curves, lengths),
-                          np.arange(len(values)) - first], axis=1)
-        with np.errstate(over="ignore", invalid="ignore"):
-            size = np.abs(values).max(axis=1)
-        bad = np.flatnonzero(~(size <= FLOAT32_SAFE))
-        if bad.size:
-            row = int(bad[np.argmax(np.where(np.isfinite(size[bad]), size[bad], np.inf))])
-            index, key = (int(v) for v in where[row])
-            index = numbers[index]
-            problem = ("the curve's tangents overflow float64 here: its coordinates are too "
-                       "large for the spline's arithmetic" if not np.isfinite(size[row]) else
-                       f"a tangent of {size[row]:.3g} exceeds the GPU's float32 range "
-                       f"({FLOAT32_SAFE:.0e}): the keys are too far apart")
-            raise PictureError(f"curves[{index}].points[{key}]", problem)
+    _check_cpu_tangents(curves, numbers)
     _check_parameters(curves, numbers, keys)
     # NB: the common case in two passes: keys no larger than a tenth of the float32 limit
     # are that close to any centre of theirs, and a view matrix that keeps the largest of
@@ -570,6 +541,53 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
     if magnitude <= 0.1 * FLOAT32_SAFE and clip_bound <= FLOAT32_SAFE:
         _check_view_scale(mvp, view)
         return
+    _check_far_keys(curves, view, all_keys, starts, owner, place)
+    _check_view_scale(mvp, view)
+
+
+def _check_cpu_tangents(curves: Sequence[Any], numbers: Sequence[int]) -> None:
+    """The tangents the CPU computed (they go to the GPU as numbers): finite and within
+    float32, or a PictureError naming the curve and key."""
+    tangents, tangent_curves = [], []
+    for index, curve in enumerate(curves):
+        # NB: only tangents computed on the CPU go to the GPU as numbers; the others are
+        # made there from keys already checked below (and are cheap to skip here).
+        info = REGISTRY.get(curve.kind)
+        if info is None or info.tangents != "cpu":
+            continue
+        for name in ("tangents_in", "tangents_out"):
+            values = getattr(curve, name, None)
+            if values is not None:
+                tangents.append(np.asarray(values, dtype=np.float64))
+                tangent_curves.append(index)
+    if not tangents:
+        return
+    values = np.concatenate(_same_dim(tangents))
+    lengths = np.array([len(t) for t in tangents])
+    first = np.repeat(np.cumsum(lengths) - lengths, lengths)
+    where = np.stack([np.repeat(tangent_curves, lengths),
+                      np.arange(len(values)) - first], axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        size = np.abs(values).max(axis=1)
+    bad = np.flatnonzero(~(size <= FLOAT32_SAFE))
+    if bad.size:
+        row = int(bad[np.argmax(np.where(np.isfinite(size[bad]), size[bad], np.inf))])
+        index, key = (int(v) for v in where[row])
+        index = numbers[index]
+        problem = ("the curve's tangents overflow float64 here: its coordinates are too "
+                   "large for the spline's arithmetic" if not np.isfinite(size[row]) else
+                   f"a tangent of {size[row]:.3g} exceeds the GPU's float32 range "
+                   f"({FLOAT32_SAFE:.0e}): the keys are too far apart")
+        raise PictureError(f"curves[{index}].points[{key}]", problem)
+
+
+def _check_far_keys(curves: Sequence[Any], view: View, all_keys: np.ndarray,
+                    starts: np.ndarray, owner: np.ndarray, place: Callable[[int], str]
+                    ) -> None:
+    """Every key within float32 of its curve's centre (the GPU path's origin) and of the
+    clip space, or a PictureError at ``place(row)`` of the worst key: the slow pass of
+    :func:`_check_representable`, for keys too large for its quick bound."""
+    xyz = all_keys[:, :3]
     # Rows holding keys the user wrote (phantom keys derive from them), and the origin the
     # GPU path uses: the centre of each curve's own points' bounding box.
     local = np.arange(len(xyz)) - starts[owner]
@@ -597,7 +615,6 @@ def _check_representable(curves: Sequence[Any], view: View, numbers: Sequence[in
         row = int(unprojectable[0])
         raise PictureError(place(row), "the view transform overflows here: this key is "
                            f"{np.abs(clip[row]).max():.3g} view widths off the picture")
-    _check_view_scale(mvp, view)
 
 
 #: Per-key parameters that scale a kind's tangents (cardinal: (1 − t)/2; Kochanek-Bartels:
