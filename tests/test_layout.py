@@ -34,8 +34,6 @@ MAX_CLASS_LINES = 400
 LONG: dict[str, str] = {
     "viewer/gl/renderer.py::Renderer": "424 lines; the document helper's (issue 18)",
     "viewer/gl/renderer.py::Renderer._draw_curves": "67 lines; the document helper's",
-    "viewer/app/cli.py::build_parser": "66 lines of option declarations, one per option",
-    "viewer/app/commands_digitize.py::add_parsers": "106 lines of option declarations",
 }
 
 

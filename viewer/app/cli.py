@@ -498,67 +498,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                      epilog="Run `splineview [SCENE]` with no command to open the window.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    render = commands.add_parser("render", help="render a scene offscreen to an image")
-    _add_scene(render, optional=True)
-    render.add_argument("-o", "--output", help="image file (.png, .jpg ...)")
-    render.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
-    from viewer.layers import SHADING_MODES
-
-    render.add_argument("--shading", choices=SHADING_MODES,
-                        help="draw every surface in this mode (default: each surface's own)")
-    render.set_defaults(run=_command_render)
-
-    export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG), or "
-                                 "the surfaces as a mesh (.glb .obj .stl .ply)")
-    _add_scene(export, optional=False)
-    export.add_argument("-o", "--output", help="SVG file, or a .glb .obj .stl .ply mesh")
-    export.add_argument("--tolerance", type=_positive_float, default=None,
-                        help="meshes: largest chordal distance to the surface, scene units "
-                        "(default 1/1000 of the surfaces' size)")
-    export.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
-    export.set_defaults(run=_command_export)
-
-    animate = commands.add_parser("animate", help="a marker travelling a curve: GIF or MP4")
-    _add_scene(animate, optional=False)
-    animate.add_argument("-o", "--output", help=".gif, or .mp4 with imageio-ffmpeg installed; "
-                         ".glb (glTF 2.0), .csv or .json: the animation for other tools")
-    animate.add_argument("--frames", type=_positive_int, default=60, help="default 60")
-    animate.add_argument("--fps", type=_finite, default=30.0, help="default 30")
-    animate.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
-    animate.set_defaults(run=_command_animate)
-
-    speed = commands.add_parser("speed", help="the animation's velocity graph: speed over time")
-    _add_scene(speed, optional=False)
-    speed.add_argument("-o", "--output", help="image file (default SCENE-speed.png)")
-    speed.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x400)")
-    speed.set_defaults(run=_command_speed)
-
-    basis = commands.add_parser("basis", help="plot a kind's four blending functions")
-    basis.add_argument("kind", choices=_kinds(), metavar="KIND", help=", ".join(_kinds()))
-    for name, who in (("tension", "cardinal, kochanek-bartels"),
-                      ("bias", "kochanek-bartels"), ("continuity", "kochanek-bartels")):
-        basis.add_argument(f"--{name}", type=_finite, help=who)
-    basis.add_argument("-o", "--output", help="image file (default basis-KIND.png)")
-    basis.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x500)")
-    basis.set_defaults(run=_command_basis)
-
-    compare = commands.add_parser("compare", help="the same keys under several kinds or "
-                                  "tensions, side by side")
-    _add_scene(compare, optional=False)
-    group = compare.add_mutually_exclusive_group()
-    group.add_argument("--kinds", type=_word_list, help="comma-separated kinds (default all)")
-    group.add_argument("--tensions", type=_number_list,
-                       help="comma-separated tensions of a cardinal spline")
-    compare.add_argument("-o", "--output", help="image file")
-    compare.add_argument("--panel-size", type=parse_size, default=(400, 300),
-                         help="WIDTHxHEIGHT per panel (default 400x300)")
-    compare.add_argument("--columns", type=_positive_int, help="panels per row (default ≤ 4)")
-    compare.set_defaults(run=_command_compare)
-
-    check = commands.add_parser("check", help="continuity of every joint; exit 1 when a "
-                                "curve's min_continuity is not met")
-    _add_scene(check, optional=False, picture=False)
-    check.set_defaults(run=_command_check)
+    for add in _COMMAND_PARSERS:
+        add(commands)
 
     if importlib.util.find_spec("viewer.app.commands_digitize") is not None:
         from viewer.app import commands_digitize
@@ -574,6 +515,94 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                         f"{DEFAULT_WINDOW_OUTPUT})")
     window.set_defaults(run=_command_window)
     return parser, window
+
+
+def _add_render(commands: Any) -> None:
+    """``splineview render``: a scene offscreen to an image."""
+    render = commands.add_parser("render", help="render a scene offscreen to an image")
+    _add_scene(render, optional=True)
+    render.add_argument("-o", "--output", help="image file (.png, .jpg ...)")
+    render.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    from viewer.layers import SHADING_MODES
+
+    render.add_argument("--shading", choices=SHADING_MODES,
+                        help="draw every surface in this mode (default: each surface's own)")
+    render.set_defaults(run=_command_render)
+
+
+def _add_export(commands: Any) -> None:
+    """``splineview export``: SVG, or the surfaces as a mesh."""
+    export = commands.add_parser("export", help="exact vector export (cubic Bezier SVG), or "
+                                 "the surfaces as a mesh (.glb .obj .stl .ply)")
+    _add_scene(export, optional=False)
+    export.add_argument("-o", "--output", help="SVG file, or a .glb .obj .stl .ply mesh")
+    export.add_argument("--tolerance", type=_positive_float, default=None,
+                        help="meshes: largest chordal distance to the surface, scene units "
+                        "(default 1/1000 of the surfaces' size)")
+    export.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    export.set_defaults(run=_command_export)
+
+
+def _add_animate(commands: Any) -> None:
+    """``splineview animate``: a marker travelling a curve, or the animation for other tools."""
+    animate = commands.add_parser("animate", help="a marker travelling a curve: GIF or MP4")
+    _add_scene(animate, optional=False)
+    animate.add_argument("-o", "--output", help=".gif, or .mp4 with imageio-ffmpeg installed; "
+                         ".glb (glTF 2.0), .csv or .json: the animation for other tools")
+    animate.add_argument("--frames", type=_positive_int, default=60, help="default 60")
+    animate.add_argument("--fps", type=_finite, default=30.0, help="default 30")
+    animate.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the scene's)")
+    animate.set_defaults(run=_command_animate)
+
+
+def _add_speed(commands: Any) -> None:
+    """``splineview speed``: the animation's velocity graph."""
+    speed = commands.add_parser("speed", help="the animation's velocity graph: speed over time")
+    _add_scene(speed, optional=False)
+    speed.add_argument("-o", "--output", help="image file (default SCENE-speed.png)")
+    speed.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x400)")
+    speed.set_defaults(run=_command_speed)
+
+
+def _add_basis(commands: Any) -> None:
+    """``splineview basis``: a kind's blending functions."""
+    basis = commands.add_parser("basis", help="plot a kind's four blending functions")
+    basis.add_argument("kind", choices=_kinds(), metavar="KIND", help=", ".join(_kinds()))
+    for name, who in (("tension", "cardinal, kochanek-bartels"),
+                      ("bias", "kochanek-bartels"), ("continuity", "kochanek-bartels")):
+        basis.add_argument(f"--{name}", type=_finite, help=who)
+    basis.add_argument("-o", "--output", help="image file (default basis-KIND.png)")
+    basis.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default 800x500)")
+    basis.set_defaults(run=_command_basis)
+
+
+def _add_compare(commands: Any) -> None:
+    """``splineview compare``: the same keys under several kinds or tensions."""
+    compare = commands.add_parser("compare", help="the same keys under several kinds or "
+                                  "tensions, side by side")
+    _add_scene(compare, optional=False)
+    group = compare.add_mutually_exclusive_group()
+    group.add_argument("--kinds", type=_word_list, help="comma-separated kinds (default all)")
+    group.add_argument("--tensions", type=_number_list,
+                       help="comma-separated tensions of a cardinal spline")
+    compare.add_argument("-o", "--output", help="image file")
+    compare.add_argument("--panel-size", type=parse_size, default=(400, 300),
+                         help="WIDTHxHEIGHT per panel (default 400x300)")
+    compare.add_argument("--columns", type=_positive_int, help="panels per row (default ≤ 4)")
+    compare.set_defaults(run=_command_compare)
+
+
+def _add_check(commands: Any) -> None:
+    """``splineview check``: the continuity of every joint."""
+    check = commands.add_parser("check", help="continuity of every joint; exit 1 when a "
+                                "curve's min_continuity is not met")
+    _add_scene(check, optional=False, picture=False)
+    check.set_defaults(run=_command_check)
+
+
+#: The subcommands' parser builders, in the order ``--help`` lists them.
+_COMMAND_PARSERS = (_add_render, _add_export, _add_animate, _add_speed, _add_basis,
+                    _add_compare, _add_check)
 
 
 def _mistyped_command(word: str, commands: set[str]) -> str | None:

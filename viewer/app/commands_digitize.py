@@ -121,6 +121,12 @@ def add_parsers(subcommands: Any) -> None:
     >>> args.run is command_fit, args.tolerance, args.closed, args.kind
     (True, 0.25, True, 'bezier')
     """
+    for add in (_add_fit, _add_simplify, _add_imported, _add_trace):
+        add(subcommands)
+
+
+def _add_fit(subcommands: Any) -> None:
+    """``splineview fit``: a curve with few keys through a points file."""
     kinds = _fit_kinds()
     fit = subcommands.add_parser(
         "fit", help="fit a curve with few keys to a points file, within --tolerance"
@@ -152,6 +158,10 @@ def add_parsers(subcommands: Any) -> None:
     fit.add_argument("--force", action="store_true", help=FORCE_HELP)
     fit.set_defaults(run=command_fit)
 
+
+def _add_simplify(subcommands: Any) -> None:
+    """``splineview simplify``: the same curves with fewer keys."""
+    kinds = _fit_kinds()
     simplify = subcommands.add_parser(
         "simplify", help="the same curves with fewer keys, within --tolerance"
     )
@@ -173,6 +183,9 @@ def add_parsers(subcommands: Any) -> None:
     simplify.add_argument("--force", action="store_true", help=FORCE_HELP)
     simplify.set_defaults(run=command_simplify)
 
+
+def _add_imported(subcommands: Any) -> None:
+    """``splineview import``: an SVG drawing or a .bpt model as a scene."""
     imported = subcommands.add_parser(
         "import", help="an SVG drawing's paths and shapes as Bezier curves, or a .bpt "
         "Bezier patch model as a surface"
@@ -192,6 +205,10 @@ def add_parsers(subcommands: Any) -> None:
     imported.add_argument("--force", action="store_true", help=FORCE_HELP)
     imported.set_defaults(run=command_import)
 
+
+def _add_trace(subcommands: Any) -> None:
+    """``splineview trace``: a line drawing or silhouette as fitted curves."""
+    kinds = _fit_kinds()
     trace = subcommands.add_parser(
         "trace", help="a line drawing or silhouette image as fitted curves"
     )
