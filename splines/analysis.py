@@ -33,6 +33,8 @@ __all__ = [
     "lengths_at_parameters",
     "closest_parameter",
     "frames",
+    "SegmentBoxes",
+    "segment_boxes",
     "convex_hull",
 ]
 
@@ -82,9 +84,87 @@ def _bezier_points(coeffs: np.ndarray) -> np.ndarray:
 
 def _geometry_scale(coeffs: np.ndarray) -> float:
     """Diagonal of the bounding box of all Bezier control points (the curve's size)."""
-    # NB: one contiguous row per coordinate: numpy reduces those twice as fast as columns.
-    control = np.moveaxis(_bezier_points(coeffs), -1, 0).reshape(coeffs.shape[2], -1)
-    return float(np.linalg.norm(control.max(axis=1) - control.min(axis=1)))
+    return segment_boxes(coeffs).scale
+
+
+@dataclass(frozen=True)
+class SegmentBoxes:
+    """Each segment's bounding box of its Bezier control points, and the curve's size.
+
+    Attributes
+    ----------
+    coeffs : ndarray, shape (segments, 4, dim)
+        The curve they were made for.
+    lo, hi : ndarray, each (dim, segments)
+        Each segment's least and greatest control point coordinates, one row per axis.
+    scale : float
+        The diagonal of the box of all control points: the size every tolerance of this
+        module is relative to.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]], dtype=float)
+    >>> segment_boxes(line).scale
+    5.0
+    """
+
+    coeffs: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    scale: float
+
+
+def segment_boxes(coeffs: np.ndarray, previous: SegmentBoxes | None = None) -> SegmentBoxes:
+    """Bounding boxes of every segment's Bezier control points and the curve's size.
+
+    With ``previous`` (the boxes of the same number of segments before an edit), only the
+    segments whose coefficients differ are converted to Bezier points again; the others
+    keep their boxes. Each box is exact (a min and a max of the same control points), so
+    the result is bit-identical to boxes made afresh.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (segments, 4, dim)
+        Power-basis rows ``[a, b, c, d]`` per segment.
+    previous : SegmentBoxes, optional
+        The boxes of the curve before an edit.
+
+    Returns
+    -------
+    SegmentBoxes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[[0, 0], [0, 0], [3, 4], [0, 0]]] * 2, dtype=float)
+    >>> moved = line.copy(); moved[1, 2] = [6, 8]
+    >>> again = segment_boxes(moved, previous=segment_boxes(line))
+    >>> again.scale == segment_boxes(moved).scale, again.scale
+    (True, 10.0)
+    """
+    c = _as_coeffs(coeffs)
+    segments, dim = c.shape[0], c.shape[2]
+    if previous is not None and previous.coeffs.shape == c.shape:
+        changed = np.flatnonzero((previous.coeffs != c).reshape(segments, -1).any(axis=1))
+        lo, hi = previous.lo.copy(), previous.hi.copy()
+    else:
+        changed = slice(None)
+        lo, hi = np.empty((dim, segments)), np.empty((dim, segments))
+    # NB: (dim, segments, 4): per axis one contiguous row of points, reduced four by four.
+    control = np.moveaxis(_bezier_points(c[changed]), -1, 0)
+    lo[:, changed] = control.min(axis=2)
+    hi[:, changed] = control.max(axis=2)
+    scale = float(np.linalg.norm(hi.max(axis=1) - lo.min(axis=1)))
+    return SegmentBoxes(c, lo, hi, scale)
+
+
+def _as_size(size: float) -> float:
+    """A caller's curve size as a float, or ValueError unless finite and ≥ 0."""
+    value = float(size)
+    if not (np.isfinite(value) and value >= 0.0):
+        raise ValueError(f"size: expected a finite number >= 0 (the curve's size), got {size!r}")
+    return value
 
 
 def _split_parameter(t: np.ndarray, segments: int) -> tuple[np.ndarray, np.ndarray]:
@@ -872,7 +952,8 @@ def _prefix_products(steps: np.ndarray) -> np.ndarray:
     return out
 
 
-def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def frames(coeffs: np.ndarray, t: np.ndarray, *, size: float | None = None,
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rotation-minimizing frames (tangent, normal, binormal) at parameters ``t``.
 
     The frame is carried from ``t = 0`` along the curve by the double-reflection method
@@ -898,6 +979,9 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         Power-basis rows ``[a, b, c, d]`` per segment.
     t : float or array_like, shape (n,)
         Global parameters in ``[0, segments]``, any order.
+    size : float, optional
+        The curve's size, :attr:`SegmentBoxes.scale` of ``coeffs``, where the caller keeps
+        it (:class:`splines.timing.Motion` does, across edits); computed when not given.
 
     Returns
     -------
@@ -918,7 +1002,8 @@ def frames(coeffs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         raise ValueError(f"coeffs: frames need a 2D or 3D curve, got dim = {dim}")
     segments = c.shape[0]
     requested = _as_parameters(t, segments)
-    size = _geometry_scale(c)      # NB: a 2D curve's z = 0 adds nothing to the diagonal
+    # NB: a 2D curve's z = 0 adds nothing to the diagonal.
+    size = _geometry_scale(c) if size is None else _as_size(size)
     if dim == 2:
         # NB: the RMF of a planar curve is (T, n × T, n) in closed form (below); a 2D
         # curve's n is +z, and only the segments asked for are lifted to z = 0.

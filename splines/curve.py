@@ -624,10 +624,12 @@ class Curve:
         q = _validate.vector(q, self.dim, "q")
         return analysis.closest_parameter(self._coefficients, q)
 
-    def frames(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Rotation-minimizing frames ``(tangent, normal, binormal)``, each ``(len(t), 3)``."""
+    def frames(self, t: ArrayLike, *, size: float | None = None,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rotation-minimizing frames ``(tangent, normal, binormal)``, each ``(len(t), 3)``;
+        ``size``: the curve's size where the caller keeps it (:func:`analysis.frames`)."""
         params = _validate.parameters(t, self.segments)
-        return analysis.frames(self._coefficients, params)
+        return analysis.frames(self._coefficients, params, size=size)
 
     def __repr__(self) -> str:
         return (

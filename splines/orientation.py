@@ -91,7 +91,7 @@ def _closed_rmf(curve, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def orientation(curve, t: ArrayLike, mode: str = "rmf", *, up: ArrayLike = (0.0, 1.0, 0.0),
                 lateral: ArrayLike | None = None, gravity: float = 9.81,
-                max_bank: float = 45.0) -> np.ndarray:
+                max_bank: float = 45.0, size: float | None = None) -> np.ndarray:
     """Rotations ``(n, 3, 3)`` of an object travelling ``curve`` at parameters ``t``.
 
     Parameters
@@ -111,6 +111,9 @@ def orientation(curve, t: ArrayLike, mode: str = "rmf", *, up: ArrayLike = (0.0,
         Scene units per second², > 0.
     max_bank : float
         Degrees, in [0, 90).
+    size : float, optional
+        The curve's size where the caller keeps it (``Motion.geometry_scale``), handed to
+        ``curve.frames``; computed there when not given.
 
     Returns
     -------
@@ -131,7 +134,7 @@ def orientation(curve, t: ArrayLike, mode: str = "rmf", *, up: ArrayLike = (0.0,
     if curve.closed and curve.dim == 3:
         tangent, normal = _closed_rmf(curve, params)
     else:
-        tangent, normal, _ = curve.frames(params)
+        tangent, normal, _ = curve.frames(params, size=size)
     if mode == "frenet":
         second = _lifted(curve.evaluate(params, nu=2))
         across = second - np.einsum("ij,ij->i", second, tangent)[:, None] * tangent

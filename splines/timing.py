@@ -336,7 +336,9 @@ class Motion:
     previous : Motion, optional
         The motion of this curve before an edit: with constant speed only the segments
         the edit changed are measured again (:func:`analysis.length_table
-        <splines.analysis.length_table>`).
+        <splines.analysis.length_table>`), and only their boxes are made again for
+        :attr:`geometry_scale` (:func:`analysis.segment_boxes
+        <splines.analysis.segment_boxes>`).
 
     Attributes
     ----------
@@ -390,12 +392,26 @@ class Motion:
                  and not self.ease_to.any() and speed == "keys")
         self.keys = timed_keys(curve, self.times) if plain else None
         self._coefficients = self.path.coefficients()
+        # NB: the path's size (the frames' tolerance) is kept per segment across edits, too;
+        # made when first asked for (geometry_scale).
+        self._boxes: analysis.SegmentBoxes | None = None
+        self._boxes_before = getattr(previous, "_boxes", None)
         self._lengths = None
         if speed == "constant":
             table = getattr(previous, "_lengths", None)
             self._lengths = analysis.length_table(self._coefficients, previous=table)
             self.length = float(np.bincount(self._lengths.segment, weights=self._lengths.length,
                                             minlength=len(self._coefficients)).sum())
+
+    @property
+    def geometry_scale(self) -> float:
+        """The size of :attr:`path` (:class:`splines.analysis.SegmentBoxes` ``.scale``), for
+        its frames (``orientation(motion.path, t, size=motion.geometry_scale)``); after an
+        edit (``previous``) only the changed segments' boxes are made again."""
+        if self._boxes is None:
+            self._boxes = analysis.segment_boxes(self._coefficients, previous=self._boxes_before)
+            self._boxes_before = None
+        return self._boxes.scale
 
     # -- time → parameter ---------------------------------------------------------------
 

@@ -119,5 +119,6 @@ class AnimationMarker:
         position = pad3(motion.path.evaluate(t))[0]
         settings = self.cache.scene.animation
         mode = "rmf" if settings.orientation == "none" else settings.orientation
-        rotation = orientation(motion.path, t, mode, up=settings.up)[0]
+        rotation = orientation(motion.path, t, mode, up=settings.up,
+                               size=motion.geometry_scale)[0]
         return position, rotation[:, 0], rotation[:, 1]
