@@ -84,6 +84,8 @@ __all__ = [
     "halo_width",
     "visible_depth_range",
     "key_markers",
+    "key_pixels",
+    "CurveKeys",
     "joint_order",
     "keys_sparse",
     "overlay_shown",
@@ -740,29 +742,141 @@ def keys_sparse(curves: Sequence[Any], view: View, style: OverlayStyle) -> np.nd
     """
     if not curves:
         return np.zeros(0, dtype=bool)
-    keys = _same_dim([np.asarray(curve.points, dtype=np.float64) for curve in curves])
-    lengths = np.array([len(k) for k in keys])
-    pixels, clip_w = project_to_pixels(np.concatenate(keys), view.mvp, view.viewport)
-    pixels[~(clip_w > 0)] = np.nan
-    owner = np.repeat(np.arange(len(curves)), lengths)
+    return _sparse_of(key_pixels([curve.points for curve in curves], view), style)
+
+
+def key_pixels(keys: Sequence[np.ndarray], view: View) -> list[np.ndarray]:
+    """Each curve's keys in window pixels, ``(n, 2)`` per curve; NaN behind a perspective eye.
+
+    All curves in one vectorized pass, each row projected on its own (products and sums
+    of columns, not one matrix product, whose rounding depends on how many rows it is
+    given): a curve's pixels are the same to the bit whichever curves are projected with
+    it, so a piece a :class:`LayerCache` kept equals one made afresh.
+
+    Examples
+    --------
+    >>> from viewer.camera import orthographic
+    >>> view = View(orthographic(0, 100, 0, 100), (100, 100), False)
+    >>> [p.tolist() for p in key_pixels([np.array([[50.0, 25.0]]), np.zeros((0, 2))], view)]
+    [[[50.0, 25.0]], []]
+    """
+    keys = _same_dim([np.asarray(own, dtype=np.float64) for own in keys])
+    if not keys:
+        return []
+    points = np.concatenate(keys)
+    mvp = np.asarray(view.mvp, dtype=np.float64)
+    clip = np.broadcast_to(mvp[:, 3], (len(points), 4)).copy()
+    for axis in range(points.shape[1]):
+        clip += points[:, axis, None] * mvp[:, axis]
+    width, height = (float(v) for v in view.viewport)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        pixels = (clip[:, :2] / clip[:, 3, None] + 1) * 0.5 * np.array([width, height])
+    pixels[~(clip[:, 3] > 0)] = np.nan
+    return np.split(pixels, np.cumsum([len(own) for own in keys])[:-1])
+
+
+def _sparse_of(pixels: Sequence[np.ndarray], style: OverlayStyle) -> np.ndarray:
+    """:func:`keys_sparse` of curves whose keys are at ``pixels`` (one array per curve)."""
+    if not pixels:
+        return np.zeros(0, dtype=bool)
+    lengths = np.array([len(own) for own in pixels])
+    stacked = np.concatenate(pixels)
+    owner = np.repeat(np.arange(len(pixels)), lengths)
     # NB: keys near float64's limit overflow here; such scenes are refused by
     # check_representable with their path, and an overflowed gap is simply not counted.
     with np.errstate(invalid="ignore", over="ignore"):
-        gaps = np.linalg.norm(np.diff(pixels, axis=0), axis=1)
+        gaps = np.linalg.norm(np.diff(stacked, axis=0), axis=1)
     same = owner[1:] == owner[:-1]
     counted = same & np.isfinite(gaps)
     wide = counted & (gaps >= style.auto_key_spacing)
     # The median gap is wide when at least half of the curve's gaps are.
-    total = np.bincount(owner[1:][counted], minlength=len(curves))
-    many = np.bincount(owner[1:][wide], minlength=len(curves))
+    total = np.bincount(owner[1:][counted], minlength=len(pixels))
+    many = np.bincount(owner[1:][wide], minlength=len(pixels))
     return (total > 0) & (2 * many >= total)
 
 
+class CurveKeys:
+    """What the control points and control graphs read of each curve's keys, made per
+    curve: their pixels (:func:`key_pixels`), whether they are sparse (:func:`keys_sparse`)
+    and the markers the curve keeps on its own (:func:`key_markers`, before the pass
+    across curves). With a :class:`LayerCache` and revisions, a curve's pieces are kept
+    while its revision is, so a drag makes those of the moved curve only.
+
+    Examples
+    --------
+    >>> from viewer.camera import orthographic
+    >>> view = View(orthographic(0, 100, 0, 100), (100, 100), False)
+    >>> few = splines.CatmullRomSpline([[10, 10], [50, 80], [90, 10]])
+    >>> CurveKeys([few], view, OverlayStyle()).sparse.tolist()
+    [True]
+    """
+
+    def __init__(self, curves: Sequence[Any], view: View, style: OverlayStyle,
+                 cache: LayerCache | None = None, revisions: np.ndarray | None = None) -> None:
+        self.curves, self.view, self.style = curves, view, style
+        self._cache, self._revisions = cache, revisions
+        self._pixels: list[np.ndarray] | None = None
+        self._sparse: np.ndarray | None = None
+
+    def _pieces(self, name: str, make: Callable[[list[int]], list[Any]]) -> list[Any]:
+        if self._cache is None or self._revisions is None:
+            return make(list(range(len(self.curves))))
+        return self._cache.pieces(name, self._revisions, make)
+
+    @property
+    def pixels(self) -> list[np.ndarray]:
+        if self._pixels is None:
+            self._pixels = self._pieces("key-pixels", lambda indices: key_pixels(
+                [self.curves[i].points for i in indices], self.view))
+        return self._pixels
+
+    @property
+    def sparse(self) -> np.ndarray:
+        if self._sparse is None:
+            pixels = self.pixels
+            self._sparse = np.array(self._pieces("keys-sparse", lambda indices: list(
+                _sparse_of([pixels[i] for i in indices], self.style))), dtype=bool)
+        return self._sparse
+
+    def markers(self, chosen: np.ndarray) -> np.ndarray:
+        """Indices into the concatenated keys of curves ``chosen`` of those with a marker."""
+        pixels = self.pixels
+        own = self._pieces("key-markers", lambda indices: _own_markers(
+            [pixels[i] for i in indices], self.style))
+        picked = [pixels[i] for i in chosen]
+        offsets = np.cumsum([0] + [len(p) for p in picked])[:-1]
+        survivors = np.concatenate([own[i] + offset for i, offset
+                                    in zip(chosen, offsets, strict=True)] or
+                                   [np.zeros(0, dtype=np.int64)])
+        # NB: then across curves, as for one curve: coincident keys of two curves share one.
+        stacked = np.concatenate(picked) if picked else np.zeros((0, 2))
+        return survivors[thin_out(stacked[survivors], self.style.point_marker_cell)]
+
+
+def _own_markers(pixels: Sequence[np.ndarray], style: OverlayStyle) -> list[np.ndarray]:
+    """Per curve, the indices of its keys that keep a marker when thinned on its own."""
+    if not pixels:
+        return []
+    lengths = np.array([len(own) for own in pixels])
+    stacked = np.concatenate(pixels)
+    owner = np.repeat(np.arange(len(pixels)), lengths)
+    # Each curve on its own first, all curves in one pass: a dense curve (its keys share
+    # the marker cells point_dense_ratio to one or more) gets the coarser cell.
+    sparse = thin_out(stacked, style.point_marker_cell, owner)
+    kept_per_curve = np.bincount(owner[sparse], minlength=len(pixels))
+    dense = kept_per_curve * style.point_dense_ratio <= lengths
+    cell = np.where(dense[owner], style.point_dense_cell, style.point_marker_cell)
+    survivors = thin_out(stacked, cell, owner) if dense.any() else sparse
+    starts = np.cumsum(lengths) - lengths
+    cuts = np.searchsorted(owner[survivors], np.arange(1, len(pixels)))
+    return [part - start for part, start in zip(np.split(survivors, cuts), starts, strict=True)]
+
+
 def _shown_curves(value: bool | None, curves: Sequence[Any], view: View,
-                  style: OverlayStyle) -> np.ndarray:
+                  style: OverlayStyle, keys: CurveKeys | None = None) -> np.ndarray:
     """Per curve, whether an overlay set to ``value`` (None: automatic) is drawn for it."""
     if value is None:
-        return keys_sparse(curves, view, style)
+        return (keys or CurveKeys(curves, view, style)).sparse
     return np.full(len(curves), bool(value))
 
 
@@ -797,13 +911,15 @@ def overlay_shown(scene: Any, name: str, viewport: Sequence[int],
     return view.three_d
 
 
-def control_graph_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
-                        ) -> Layer | None:
+def control_graph_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle,
+                        keys: CurveKeys | None = None) -> Layer | None:
     """The polyline through each curve's keys (one stroke for all curves); automatic
-    (``null``), only through the keys of curves whose keys are sparse (:func:`keys_sparse`)."""
+    (``null``), only through the keys of curves whose keys are sparse (:func:`keys_sparse`).
+    ``keys``: the curves' :class:`CurveKeys`, where the caller keeps them."""
     if scene.overlays.control_graph is False or not curves:
         return None
-    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_graph, curves, view, style))
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_graph, curves, view, style,
+                                          keys))
     if not chosen.size:
         return None
     paths = _same_dim([curves[i].points for i in chosen])
@@ -926,24 +1042,19 @@ def key_markers(keys: Sequence[np.ndarray], view: View, style: OverlayStyle) -> 
     >>> key_markers([np.array([[0.0, 0.0], [0.001, 0.0], [0.5, 0.5]])], view, OverlayStyle())
     array([0, 2])
     """
-    centers = np.concatenate(_same_dim(list(keys)))
-    pixels, clip_w = project_to_pixels(centers, view.mvp, view.viewport)
-    pixels[~(clip_w > 0)] = np.nan
-    lengths = np.array([len(own) for own in keys])
-    owner = np.repeat(np.arange(len(keys)), lengths)
-    # Each curve on its own first, all curves in one pass: a dense curve (its keys share
-    # the marker cells point_dense_ratio to one or more) gets the coarser cell.
-    sparse = thin_out(pixels, style.point_marker_cell, owner)
-    kept_per_curve = np.bincount(owner[sparse], minlength=len(keys))
-    dense = kept_per_curve * style.point_dense_ratio <= lengths
-    cell = np.where(dense[owner], style.point_dense_cell, style.point_marker_cell)
-    survivors = thin_out(pixels, cell, owner) if dense.any() else sparse
-    # NB: then across curves, as for one curve: coincident keys of two curves share one.
-    return survivors[thin_out(pixels[survivors], style.point_marker_cell)]
+    curves = [_Keys(own) for own in keys]
+    return CurveKeys(curves, view, style).markers(np.arange(len(curves)))
 
 
-def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle
-                         ) -> Layer | None:
+@dataclass(frozen=True)
+class _Keys:
+    """Keys standing in for a curve (:func:`key_markers` is given arrays)."""
+
+    points: np.ndarray
+
+
+def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: OverlayStyle,
+                         keys: CurveKeys | None = None) -> Layer | None:
     """Every key as a rimmed disc, on top of everything (even in 3D: keys stay pickable).
 
     Automatic (``null``): only the keys of curves whose keys are sparse on screen
@@ -954,15 +1065,18 @@ def control_points_layer(scene: Any, curves: Sequence[Any], view: View, style: O
     about 1.5 px apart: a traced contour, a coastline) — keeps one marker per
     ``point_dense_cell`` instead, so that its markers stand
     apart with the curve visible between them, not a chain of rings hiding it. The same
-    rule holds in every backend, because they all draw these layers.
+    rule holds in every backend, because they all draw these layers. ``keys``: the
+    curves' :class:`CurveKeys`, where the caller keeps them.
     """
     if scene.overlays.control_points is False or not curves:
         return None
-    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_points, curves, view, style))
+    keys = keys or CurveKeys(curves, view, style)
+    chosen = np.flatnonzero(_shown_curves(scene.overlays.control_points, curves, view, style,
+                                          keys))
     if not chosen.size:
         return None
-    keys = _same_dim([curves[i].points for i in chosen])
-    centers = np.concatenate(keys)[key_markers(keys, view, style)]
+    points = _same_dim([curves[i].points for i in chosen])
+    centers = np.concatenate(points)[keys.markers(chosen)]
     discs = Discs(centers, style.point_rim_color, style.point_diameter,
                   style.point_fill_color, style.point_fill_diameter)
     return Layer("control-points", [discs])
@@ -2247,7 +2361,8 @@ class LayerCache:
         for index, piece in zip(stale, make(stale), strict=True):
             pieces[index] = piece
         self._pieces[name] = (revisions.copy(), pieces)
-        self.made[name] = len(stale)
+        # NB: summed: the control points and graphs both ask for the keys' pieces.
+        self.made[name] = self.made.get(name, 0) + len(stale)
         return pieces
 
     def whole(self, name: str, revisions: np.ndarray | None,
@@ -2278,6 +2393,9 @@ def _layer(function: LayerFunction, scene: Any, curves: Sequence[Any], view: Vie
         pieces = cache.pieces(name, revisions, lambda indices: make(scene, curves, indices,
                                                                     view, style))
         return combine(scene, pieces, curves, view, style)
+    if function in (control_points_layer, control_graph_layer):
+        keys = CurveKeys(curves, view, style, cache, revisions)
+        return cache.whole(name, revisions, lambda: function(scene, curves, view, style, keys))
     if function in ALL_CURVE_LAYERS:
         return cache.whole(name, revisions, lambda: function(scene, curves, view, style))
     if function is axes_layer:
