@@ -2313,7 +2313,8 @@ class LayerCache:
       control graphs, whose automatic choice projects every key at once; the 3D grid,
       spanning all curves; the legend, placed around all of them:
       :data:`ALL_CURVE_LAYERS`) is rebuilt when any curve's revision moved, in vectorized
-      passes over all keys.
+      passes over all keys; the control points and graphs read per-curve pieces of the
+      keys (:class:`CurveKeys`), kept here as the piecewise layers' are.
     - The axes depend on the view and settings only; the surfaces' layers keep their own
       memo (:class:`_SurfaceMemo`) and are called on every build.
 
