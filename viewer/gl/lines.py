@@ -180,6 +180,7 @@ class StrokeCompositor:
         depth_test: bool = False,
         over: Sequence[float] | None = None,
         bounds: Callable[[], tuple[int, int, int, int] | None] | None = None,
+        record_depth: bool = True,
     ) -> None:
         """Draw one stroke of ``color`` (RGB or RGBA, 0..1); ``draw(min_coverage)`` draws it.
 
@@ -190,7 +191,9 @@ class StrokeCompositor:
         Without ``depth_test`` (2D) it is called once. With it (3D) it is called twice:
         a coverage pass tested against the depth of earlier strokes but writing none — a
         stroke must not hide its own overlapping capsules — and, after the resolve, a
-        depth-only pass with ``min_coverage = 0.5`` that records where this stroke is.
+        depth-only pass with ``min_coverage = 0.5`` that records where this stroke is —
+        unless ``record_depth`` is False (nothing drawn after it reads the depth buffer):
+        then it is called once, and the picture is the same.
 
         ``over`` (RGB) says that every pixel the stroke can touch holds that colour (the
         background, just cleared): then, in 2D, a stroke whose colour lies on one side of
@@ -251,7 +254,7 @@ class StrokeCompositor:
                 if box is not None:
                     ctx.scissor = None
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-        if depth_test:
+        if depth_test and record_depth:
             # Blending (ZERO, ONE) keeps the colour buffer as it is, on top of the mask.
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.ZERO, moderngl.ONE

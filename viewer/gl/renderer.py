@@ -192,7 +192,9 @@ class Renderer:
         # one-pass strokes): a whole-view resolve pass less.
         self._over = self._background
         try:
-            self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed)
+            # NB: nothing after the layers reads the depth buffer.
+            self.draw_layers([*layers, *overlays], mvp, (width, height), changed=changed,
+                             keep_depth=False)
         finally:
             self._over = None
         self._seen = seen
@@ -257,32 +259,50 @@ class Renderer:
         viewport: tuple[int, int],
         *,
         changed: Iterable[int] | None = None,
+        keep_depth: bool = True,
     ) -> None:
-        """Draw layers bottom to top; "pixels" layers through a window-pixel view."""
+        """Draw layers bottom to top; "pixels" layers through a window-pixel view.
+
+        ``keep_depth=False`` says that nothing drawn after these layers reads the depth
+        buffer (:meth:`draw` passes it): a 3D stroke that nothing drawn after it tests
+        against then records no depth (:meth:`StrokeCompositor.stroke`, ``record_depth``);
+        the picture is the same.
+        """
         pixels = orthographic(0, viewport[0], 0, viewport[1])
+        read_after = _depth_read_after(layers, keep_depth)
         self._synced: tuple | None = None
         margin = aa_margin_px(self.ctx)
         self.lines.aa_margin_px = margin
         if self.pipeline is not None:
             self.pipeline.aa_margin_px = margin
-        for layer in layers:
+        for layer, later_reads in zip(layers, read_after, strict=True):
             matrix = pixels if layer.space == "pixels" else mvp
+            readers = [i for i, p in enumerate(layer.primitives) if _reads_depth(p)]
+            last_reader = readers[-1] if readers and layer.depth_test else -1
+
+            def flush(strokes: list[Any], at: int, layer: Layer = layer, matrix: Any = matrix,
+                      later_reads: bool = later_reads, last_reader: int = last_reader) -> None:
+                # The strokes' depth is read by a primitive at or after `at` in this
+                # layer, or by a later layer.
+                self._flush(strokes, matrix, viewport, layer.depth_test,
+                            record_depth=later_reads or last_reader >= at)
+
             self._set_depth_fade(layer.depth_fade)
             self._set_depth_offset(layer.depth_offset)
             curves = [p for p in layer.primitives if isinstance(p, CurvePrimitive)]
             if curves:
                 self._draw_curves(curves, matrix, viewport, layer.depth_test, changed)
             strokes: list[Any] = []
-            for primitive in layer.primitives:
+            for at, primitive in enumerate(layer.primitives):
                 if isinstance(primitive, CurvePrimitive):
                     continue
                 if isinstance(primitive, SurfacePrimitive):
-                    self._flush(strokes, matrix, viewport, layer.depth_test)
+                    flush(strokes, at)
                     self._over = None
                     self.surfaces.draw_primitive(primitive, matrix, viewport)
                     continue
                 if isinstance(primitive, Text | Rect):
-                    self._flush(strokes, matrix, viewport, layer.depth_test)
+                    flush(strokes, at)
                     self._over = None
                     if isinstance(primitive, Text):
                         self.texts.draw(primitive, viewport)
@@ -290,14 +310,14 @@ class Renderer:
                         self.texts.fill(primitive, matrix, viewport)
                     continue
                 if isinstance(primitive, Discs) and primitive.fill_color is not None:
-                    self._flush(strokes, matrix, viewport, layer.depth_test)
+                    flush(strokes, at)
                     self._over = None
                     self._filled_discs(primitive, matrix, viewport)
                     continue
                 if strokes and _stroke_color(strokes[-1]) != _stroke_color(primitive):
-                    self._flush(strokes, matrix, viewport, layer.depth_test)
+                    flush(strokes, at)
                 strokes.append(primitive)
-            self._flush(strokes, matrix, viewport, layer.depth_test)
+            flush(strokes, len(layer.primitives))
 
     def _set_depth_fade(self, fade: Sequence[float] | None) -> None:
         """The layer's depth fade for the line stage (both programs); none is (0, 0, 0)."""
@@ -310,8 +330,9 @@ class Renderer:
         self.lines.set_uniform("depth_offset", self._offset)
 
     def _flush(self, strokes: list[Any], mvp: np.ndarray, viewport: tuple[int, int],
-               depth_test: bool) -> None:
-        """Composite consecutive primitives of one colour as one stroke."""
+               depth_test: bool, *, record_depth: bool = True) -> None:
+        """Composite consecutive primitives of one colour as one stroke (recording its
+        depth, in 3D, only where something drawn later reads it: ``record_depth``)."""
         if not strokes:
             return
         group = list(strokes)
@@ -335,12 +356,15 @@ class Renderer:
                 else:
                     lines.discs(p.centers, color=p.color, diameter=p.diameter, **passed)
         self._stroke(_stroke_color(group[0]), draw, depth_test=depth_test,
-                     bounds=lambda: _pixel_bounds(group, mvp, viewport))
+                     bounds=lambda: _pixel_bounds(group, mvp, viewport),
+                     record_depth=record_depth)
 
-    def _stroke(self, color: Any, draw: Any, *, depth_test: bool, bounds: Any = None) -> None:
+    def _stroke(self, color: Any, draw: Any, *, depth_test: bool, bounds: Any = None,
+                record_depth: bool = True) -> None:
         """One stroke through the compositor: in one pass if it is the first thing drawn."""
         over, self._over = self._over, None
-        self.compositor.stroke(color, draw, depth_test=depth_test, over=over, bounds=bounds)
+        self.compositor.stroke(color, draw, depth_test=depth_test, over=over, bounds=bounds,
+                               record_depth=record_depth)
 
     def _filled_discs(self, discs: Discs, mvp: np.ndarray, viewport: tuple[int, int]) -> None:
         # Opaque rim-and-fill discs in one pass, painted in order (each on top of the ones
@@ -609,6 +633,28 @@ class Renderer:
         if self.tubes is not None:
             self.tubes.release()
             self.tubes = None
+
+
+def _reads_depth(primitive: Any) -> bool:
+    """Whether drawing ``primitive`` (in a depth-tested layer) tests against the depth of
+    what was drawn before it: all but rim-and-fill discs, text and rectangles, which are
+    painted over everything (:meth:`Renderer._filled_discs`, :mod:`viewer.gl.text`)."""
+    if isinstance(primitive, Discs) and primitive.fill_color is not None:
+        return False
+    return not isinstance(primitive, Text | Rect)
+
+
+def _depth_read_after(layers: Sequence[Layer], keep_depth: bool) -> list[bool]:
+    """Per layer, whether a later layer (or, with ``keep_depth``, whatever the caller
+    draws after them all) may read the depth buffer: one that is depth-tested, or holds
+    surfaces or curves (which may draw as depth-tested tubes)."""
+    reads = keep_depth
+    after = []
+    for layer in reversed(layers):
+        after.append(reads)
+        reads = reads or layer.depth_test or any(
+            isinstance(p, SurfacePrimitive | CurvePrimitive) for p in layer.primitives)
+    return after[::-1]
 
 
 def _pixel_bounds(group: Sequence[Any], mvp: np.ndarray, viewport: tuple[int, int]
