@@ -5,7 +5,7 @@ turn, interleaved in one process.
 The scenes are ``bench_surface_window_x.py``'s ("net 32", "all three"), offscreen (EGL,
 900 × 600, one sample a pixel as the window), nothing changed between frames:
 
-    LP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_net_passes.py --frames 9
+    LP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_net_passes.py --frames 9 [--root TREE]
 
 Per pass (medians, ms; "cpu" is the Python side and the draw call, "gpu" the
 ``ctx.finish()`` after it): the net's rows and columns (coverage pass, resolve, depth
@@ -31,7 +31,10 @@ from bench_surface_window_x import SIZE, scene_of  # noqa: E402
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=9)
+    parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parent.parent,
+                        help="the tree of the code to time (an A/B against the code before)")
     args = parser.parse_args()
+    sys.path.insert(0, str(args.root))
     import viewer.gl.lines as lines_module
     from viewer.gl.context import create_offscreen_context
     from viewer.gl.renderer import Renderer
@@ -92,7 +95,7 @@ def main() -> None:
         finally:
             lines_module.StrokeCompositor.stroke = stroke
             renderer._filled_discs, renderer.surfaces.draw_primitive = filled, draw_primitive
-        print(f"{which}, per pass:")
+        print(f"{which}, per pass (code from {lines_module.__file__}):")
         for label, values in times.items():
             print(f"  {label}: {1e3 * statistics.median(values):.1f} ms")
 
