@@ -5,6 +5,8 @@
   reads the depth buffer: the nets' depth pass is skipped) as with a depth-tested layer
   drawn after it (the depth pass kept): tolerance 1/255 per channel on every pixel, a
   diff image on failure.
+- `points_box` (the box the line stage takes its float64 origin from, fast) is numpy's
+  min and max of the points.
 - Where something drawn later does read it, the depth is still recorded: a nearer stroke
   hides a farther one drawn after it, in a later layer and in the same layer.
 """
@@ -15,6 +17,7 @@ import numpy as np
 from PIL import Image
 
 from viewer.camera import look_at, perspective
+from viewer.gl.lines import points_box
 from viewer.gl.renderer import Renderer
 from viewer.layers import Layer, Polylines, Style
 from viewer.scene import Camera, Overlays, Scene, SurfaceSpec
@@ -112,3 +115,13 @@ def test_a_stroke_drawn_after_in_the_same_layer_is_hidden_by_a_nearer_one(gl_ctx
     assert image[row, column, 0] > 200 and image[row, column, 1] < 60, \
         f"the nearer red stroke stays on top at the crossing, got {image[row, column]}"
     assert (image[row + 30, column] < 60).all(), "the farther black stroke shows elsewhere"
+
+
+def test_points_box_is_the_points_lowest_and_highest_coordinates():
+    """Against numpy's own reductions, for 2D and 3D points, one point and many."""
+    rng = np.random.default_rng(7)
+    for points in (rng.normal(size=(1, 3)), rng.normal(size=(5000, 3)) * 1e6,
+                   rng.normal(size=(17, 2)), np.array([[1e9, -2.0], [1e9 + 2, 3.0]])):
+        low, high = points_box(points)
+        np.testing.assert_array_equal(low, points.min(axis=0))
+        np.testing.assert_array_equal(high, points.max(axis=0))

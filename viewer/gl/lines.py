@@ -34,6 +34,7 @@ __all__ = [
     "direct_blend_equation",
     "polyline_along",
     "line_program",
+    "points_box",
 ]
 
 RGBA = tuple[float, float, float, float]
@@ -611,6 +612,9 @@ def _positions(points: np.ndarray, name: str) -> np.ndarray:
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise ValueError(f"{name}: expected shape (n, 2) or (n, 3), got {pts.shape}")
+    # NB: the whole array first: a reduction along rows of (n, 3) is some 25 times slower.
+    if np.isfinite(pts).all():
+        return pts
     bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
     if len(bad):
         raise ValueError(f"{name}[{bad[0]}]: not finite: {pts[bad[0]].tolist()!r}")
@@ -623,5 +627,22 @@ def _relative_to_view(points: np.ndarray, mvp: np.ndarray) -> tuple[np.ndarray, 
     NB: float32 keeps about 7 digits: a vertex at 1e9 would move in steps of 64 units. The
     subtraction happens here in float64; only the small differences become float32.
     """
-    origin = local_origin(points, mvp)
+    # The origin depends on the points' box only: its two corners stand for them.
+    origin = local_origin(np.stack(points_box(points)), mvp)
     return points - origin[: points.shape[1]], fold_origin(mvp, origin)
+
+
+def points_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest and highest coordinate of ``points`` (n, dim), n > 0, per axis.
+
+    The same as ``points.min(axis=0), points.max(axis=0)``, reduced along contiguous
+    rows of the transposed copy: numpy reduces an (n, 3) array down its columns some 20
+    times slower, a cost on every frame for the thousands of points of a shown net.
+
+    Examples
+    --------
+    >>> points_box(np.array([[0.0, 5.0], [2.0, -1.0]]))
+    (array([ 0., -1.]), array([2., 5.]))
+    """
+    columns = np.ascontiguousarray(np.asarray(points, dtype=np.float64).T)
+    return columns.min(axis=1), columns.max(axis=1)

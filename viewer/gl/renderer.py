@@ -36,7 +36,13 @@ from viewer.camera import orthographic, project_to_pixels, view_projection
 from viewer.document import Document
 from viewer.gl.batch import CurveBatch, StrokeRun
 from viewer.gl.context import check_gl_error, create_offscreen_context, current_egl_binding
-from viewer.gl.lines import LineRenderer, StrokeCompositor, aa_margin_px, direct_blend_equation
+from viewer.gl.lines import (
+    LineRenderer,
+    StrokeCompositor,
+    aa_margin_px,
+    direct_blend_equation,
+    points_box,
+)
 from viewer.gl.pipeline import CurvePipeline
 from viewer.gl.stroke_layers import StrokeLayers, stroke_layers_available
 from viewer.gl.surfaces import SurfaceRenderer
@@ -702,7 +708,7 @@ def _box_around(points: np.ndarray, reach: float, mvp: np.ndarray,
     pixels, clip_w = project_to_pixels(points, mvp, viewport)
     if not ((clip_w > 0).all() and np.isfinite(pixels).all()):
         return None
-    return _clip_box(pixels.min(axis=0), pixels.max(axis=0), reach, viewport)
+    return _clip_box(*points_box(pixels), reach, viewport)
 
 
 def _clip_box(low: np.ndarray, high: np.ndarray, reach: float,
