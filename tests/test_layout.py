@@ -32,9 +32,7 @@ MAX_CLASS_LINES = 400
 #: with why it is still long. Names only, no lengths: other branches grow some of them in
 #: parallel. The test fails on a new one, and on a listed one that fits (take it off).
 LONG: dict[str, str] = {
-    "viewer/gl/renderer.py::Renderer": "549 lines: GL state for every primitive kind, the "
-        "stroke layers and the depth-pass choice; its per-primitive drawers are not split out",
-    "viewer/gl/renderer.py::Renderer._draw_curves": "84 lines: the curve batch's three paths "
+    "viewer/gl/renderer.py::_CurveDrawing._draw_curves": "84 lines: the curve batch's three paths "
         "(tubes, one pass, stroke layers) in one place",
 }
 

@@ -66,7 +66,251 @@ from viewer.scene import parse_color
 __all__ = ["Renderer", "render", "OverlayStyle"]
 
 
-class Renderer:
+class _CurveDrawing:
+    """The curve batch's part of :class:`Renderer`: its curves as tubes (3D), in one pass,
+    through the stroke layers (a colour per curve) or one stroke run at a time, and the
+    pixel boxes those strokes resolve within. Reads the renderer's GL objects
+    (``batch``, ``pipeline``, ``tubes``, ``compositor``, ``stroke_layers``)."""
+
+    def _draw_curves(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
+                     viewport: tuple[int, int], depth: bool,
+                     changed: Iterable[int] | None) -> None:
+        stroke = self._stroke
+        if primitives[0].halo_of is not None and depth:
+            stroke = self._depth_only
+        if self.curve_path == "cpu":
+            # NB: tubes are the GPU path's; here they are their strokes.
+            for p in primitives:
+                samples = p.curve.sample(self.per_segment)
+                stroke(p.style.color, lambda m, composite_over=None, s=samples, st=p.style:
+                       self.lines.polyline(s, mvp=mvp, viewport_size=viewport, color=st.color,
+                                           width=st.width, dash=st.dash, min_coverage=m,
+                                           composite_over=composite_over), depth_test=depth)
+            return
+        batch = self.batch
+        # Halos share the curves' records (their own style is made on the GPU from them).
+        # NB: the halos' layer and the curves' hold the same curves and styles: the batch
+        # is synced once a frame for both.
+        held = self._held
+        if isinstance(changed, dict) and not changed and held is not None \
+                and held[0] is primitives[0] and held[1] == len(primitives):
+            pass    # a document's frame, nothing changed, the same layer: all in the batch
+        else:
+            styles = [p.halo_of or p.style for p in primitives]
+            synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
+            if synced != self._synced:
+                batch.sync([p.curve for p in primitives], styles,
+                           changed=_positions(primitives, changed))
+                self._synced = synced
+            # NB: the primitive itself is held, so that identity stays its own.
+            self._held = (primitives[0], len(primitives)) if isinstance(changed, dict) \
+                else None
+        # NB: made with the others: steady GL objects.
+        batch.vertex_array(self.tubes.program)
+        self.pipeline.prepare(batch, self.stroke_layers.layers if self.stroke_layers else 0)
+        tubes = [i for i, p in enumerate(primitives) if p.tube > 0]
+        if tubes:
+            self._over = None
+            self.tubes.draw(batch, [batch.slot(i) for i in tubes], mvp, viewport,
+                            tube_scale=primitives[tubes[0]].tube / primitives[tubes[0]].style.width,
+                            background=self._background, depth_fade=self._fade)
+        uniforms = {"depth_fade": self._fade, "depth_offset": self._offset, "halo": (0.0, 0.0)}
+        tolerance = 0.25
+        if primitives[0].halo_of is not None:
+            uniforms["halo"] = (self.style.halo_gap, self.style.halo_fraction)
+            tolerance = 1.0  # NB: a wide, unseen stroke: half the pieces do
+            runs = [StrokeRun(primitives[0].style.color, None, 0, len(primitives), 0,
+                              batch.patches)]
+        elif not tubes:
+            runs = batch.runs
+        else:
+            runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
+                    for i, p in enumerate(primitives) if not p.tube > 0]
+        halo = primitives[0].halo_of is not None
+        if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None \
+                and self.stroke_layers.suits(viewport):
+            self._draw_colours(runs, primitives, mvp, viewport, lambda extra, layers=0: (
+                self.pipeline.draw_run(batch, StrokeRun(runs[0].color, None, 0, len(primitives),
+                                                        0, batch.patches),
+                                       mvp=mvp, viewport=viewport, tolerance_px=tolerance,
+                                       uniforms={**uniforms, **extra}, stroke_layers=layers)))
+            return
+        pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
+        for run in runs:
+            def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
+                passed = {"min_coverage": m, **uniforms}
+                if composite_over is not None:
+                    passed["composite_over"] = composite_over
+                self.pipeline.draw_run(batch, run, mvp=mvp, viewport=viewport,
+                                       tolerance_px=tolerance, uniforms=passed)
+
+            def bounds(run: StrokeRun = run) -> tuple[int, int, int, int] | None:
+                # NB: halos are wider than their records say; they resolve the whole view.
+                if halo:
+                    return None
+                if not pixel_boxes:
+                    pixel_boxes.append(self._curve_pixel_boxes(primitives, mvp, viewport))
+                part = pixel_boxes[0][run.first_curve:run.first_curve + run.curves]
+                if np.isnan(part).any():
+                    return None
+                reach = max(0.5 * p.style.width
+                            for p in primitives[run.first_curve:run.first_curve + run.curves])
+                return _clip_box(part[:, :2].min(axis=0), part[:, 2:].max(axis=0), reach,
+                                 viewport)
+            stroke(run.color, draw, depth_test=depth, bounds=bounds)
+        self._over = None
+
+    def _draw_colours(self, runs: Sequence[StrokeRun], primitives: Sequence[CurvePrimitive],
+                      mvp: np.ndarray, viewport: tuple[int, int], draw_all: Any) -> None:
+        """Runs of a colour per curve (2D), all in one draw, ``draw_all(uniforms, layers)``,
+        each curve's colour its record's: in one pass over the background where their
+        pixels are apart (:func:`_disjoint_runs`), else through the stroke layers."""
+        if self._over is not None and _disjoint_runs(
+                runs, primitives, self._over, 1.5 + float(self.pipeline.aa_margin_px),
+                lambda: self._curve_pixel_boxes(primitives, mvp, viewport)):
+            self._stroke(runs[0].color, lambda m, composite_over=(0.0,) * 4: draw_all(
+                {"min_coverage": m, "composite_over": composite_over}), depth_test=False)
+        else:
+            self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
+                draw_all(extra, self.stroke_layers.layers)))
+        self._over = None
+
+    def _curve_pixel_boxes(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
+                           viewport: tuple[int, int]) -> np.ndarray:
+        """``(n, 4)``: per curve, the window pixels ``(x0, y0, x1, y1)`` of the box of its
+        Bezier points, which holds the curve and its tessellation; NaN where a corner is
+        behind the eye. The boxes in the scene are cached per curve object."""
+        held = self._bezier_boxes
+        if len(held) > 2 * len(primitives) + 64:
+            # Mostly curves no longer drawn (each edit, each scene rendered makes new
+            # curve objects, held here with all they cached): keep this frame's.
+            held = self._bezier_boxes = {id(p.curve): held[id(p.curve)] for p in primitives
+                                         if held.get(id(p.curve), (None,))[0] is p.curve}
+        boxes = []
+        for p in primitives:
+            box = held.get(id(p.curve))
+            if box is None or box[0] is not p.curve:
+                points = np.asarray(p.curve.to_bezier(), dtype=np.float64)
+                points = points.reshape(-1, points.shape[-1])
+                box = held[id(p.curve)] = (p.curve, points.min(axis=0), points.max(axis=0))
+            boxes.append(np.stack(box[1:]))
+        corners = _box_corners(np.concatenate(_same_dims(boxes)))
+        pixels, clip_w = project_to_pixels(corners, mvp, viewport)
+        pixels = pixels.reshape(len(primitives), -1, 2)
+        behind = ~((clip_w > 0) & np.isfinite(pixels).all(axis=-1).ravel()).reshape(
+            len(primitives), -1).all(axis=1)
+        result = np.c_[pixels.min(axis=1), pixels.max(axis=1)]
+        result[behind] = np.nan
+        return result
+
+    def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True,
+                    bounds: Any = None) -> None:
+        """The halos' one pass: depth where they cover half a pixel or more, no colour.
+
+        NB: drawn before the curves, a halo needs only its depth to cut the farther strokes
+        drawn after it: one pass instead of a stroke's three (coverage, resolve, depth).
+        """
+        ctx = self.ctx
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.ZERO, moderngl.ONE   # the colour buffer stays as it is
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        try:
+            draw(0.5)
+        finally:
+            ctx.disable(moderngl.DEPTH_TEST)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+
+
+class _ImageTarget:
+    """The offscreen image part of :class:`Renderer`: a framebuffer of its own (kept for
+    the next image of a document), the draw, the read-back as a PIL image."""
+
+    def render_image(
+        self, scene: Any, size: Sequence[int] | None = None, *, samples: int | None = None,
+        document: Document | None = None,
+    ) -> Image.Image:
+        """Draw ``scene`` into a framebuffer of its own and read it back as an RGB image.
+
+        Parameters and defaults as :func:`render`; with ``document`` (the scene's, see
+        :meth:`draw`) the framebuffer is kept for the next image of the same size,
+        otherwise it is released after.
+
+        Examples
+        --------
+        >>> Renderer(ctx, curve_path="cpu").render_image(scene, (320, 240))  # doctest: +SKIP
+        """
+        width, height = (int(v) for v in (scene.size if size is None else size))
+        if width <= 0 or height <= 0:
+            raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
+        if samples is None:
+            samples = 4 if scene.camera.mode == "3d" else 0
+        ctx = self.ctx
+        if samples > ctx.max_samples:
+            raise ValueError(
+                f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
+        # NB: what GL has bound, not ctx.fbo: that may be a framebuffer released since.
+        previous = ctx.detect_framebuffer()
+        owned: list[Any] = []
+        kept = self._target if document is not None else None
+        if kept is not None and kept[0] != (width, height, samples):
+            self._release_target()
+            kept = None
+        try:
+            if kept is None:
+                target, resolved = self._make_target(owned, (width, height), samples)
+                if document is not None:
+                    self._target, owned = ((width, height, samples), target, resolved,
+                                           owned), []
+            else:
+                _, target, resolved, _ = kept
+            target.use()
+            self.draw(scene, (width, height), document=document,
+                      curves=None if document is None else document.curves())
+            if resolved is not None:
+                ctx.copy_framebuffer(resolved, target)
+                target = resolved
+            # NB: RGBA is the framebuffer's own layout: read as it is, about half the time
+            # of GL packing RGB; PIL keeps RGB pixels in 4 bytes anyway.
+            data = target.read(components=4)
+            check_gl_error(ctx, "after reading the image back")
+        finally:
+            # NB: rebind first: a deleted framebuffer left bound makes moderngl's next
+            # framebuffer creation (which restores the binding) fail with INVALID_OPERATION.
+            previous.use()
+            for obj in reversed(owned):
+                obj.release()
+        # NB: GL's rows run bottom-up: the raw decoder reads them so (orientation -1), one
+        # pass instead of a decode and a flip.
+        return Image.frombytes("RGB", (width, height), data, "raw", "RGBX", 0, -1)
+
+    def _make_target(self, owned: list[Any], size: tuple[int, int], samples: int
+                     ) -> tuple[Any, Any]:
+        """A framebuffer of ``size`` (colour and depth, ``samples``) and, when multisampled,
+        one to resolve it into; every GL object made is appended to ``owned``."""
+        ctx = self.ctx
+        color = ctx.renderbuffer(size, components=4, samples=samples)
+        owned.append(color)
+        depth = ctx.depth_renderbuffer(size, samples=samples)
+        owned.append(depth)
+        target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        owned.append(target)
+        resolved = None
+        if samples:
+            resolved_color = ctx.renderbuffer(size, components=4)
+            owned.append(resolved_color)
+            resolved = ctx.framebuffer(color_attachments=[resolved_color])
+            owned.append(resolved)
+        return target, resolved
+
+    def _release_target(self) -> None:
+        if self._target is not None:
+            for obj in reversed(self._target[3]):
+                obj.release()
+            self._target = None
+
+
+class Renderer(_CurveDrawing, _ImageTarget):
     """Draws scenes with GL objects it owns; reusable frame after frame.
 
     Parameters
@@ -388,238 +632,6 @@ class Renderer:
                              mvp=mvp, viewport_size=viewport)
         finally:
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-
-    def _draw_curves(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
-                     viewport: tuple[int, int], depth: bool,
-                     changed: Iterable[int] | None) -> None:
-        stroke = self._stroke
-        if primitives[0].halo_of is not None and depth:
-            stroke = self._depth_only
-        if self.curve_path == "cpu":
-            # NB: tubes are the GPU path's; here they are their strokes.
-            for p in primitives:
-                samples = p.curve.sample(self.per_segment)
-                stroke(p.style.color, lambda m, composite_over=None, s=samples, st=p.style:
-                       self.lines.polyline(s, mvp=mvp, viewport_size=viewport, color=st.color,
-                                           width=st.width, dash=st.dash, min_coverage=m,
-                                           composite_over=composite_over), depth_test=depth)
-            return
-        batch = self.batch
-        # Halos share the curves' records (their own style is made on the GPU from them).
-        # NB: the halos' layer and the curves' hold the same curves and styles: the batch
-        # is synced once a frame for both.
-        held = self._held
-        if isinstance(changed, dict) and not changed and held is not None \
-                and held[0] is primitives[0] and held[1] == len(primitives):
-            pass    # a document's frame, nothing changed, the same layer: all in the batch
-        else:
-            styles = [p.halo_of or p.style for p in primitives]
-            synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
-            if synced != self._synced:
-                batch.sync([p.curve for p in primitives], styles,
-                           changed=_positions(primitives, changed))
-                self._synced = synced
-            # NB: the primitive itself is held, so that identity stays its own.
-            self._held = (primitives[0], len(primitives)) if isinstance(changed, dict) \
-                else None
-        # NB: made with the others: steady GL objects.
-        batch.vertex_array(self.tubes.program)
-        self.pipeline.prepare(batch, self.stroke_layers.layers if self.stroke_layers else 0)
-        tubes = [i for i, p in enumerate(primitives) if p.tube > 0]
-        if tubes:
-            self._over = None
-            self.tubes.draw(batch, [batch.slot(i) for i in tubes], mvp, viewport,
-                            tube_scale=primitives[tubes[0]].tube / primitives[tubes[0]].style.width,
-                            background=self._background, depth_fade=self._fade)
-        uniforms = {"depth_fade": self._fade, "depth_offset": self._offset, "halo": (0.0, 0.0)}
-        tolerance = 0.25
-        if primitives[0].halo_of is not None:
-            uniforms["halo"] = (self.style.halo_gap, self.style.halo_fraction)
-            tolerance = 1.0  # NB: a wide, unseen stroke: half the pieces do
-            runs = [StrokeRun(primitives[0].style.color, None, 0, len(primitives), 0,
-                              batch.patches)]
-        elif not tubes:
-            runs = batch.runs
-        else:
-            runs = [StrokeRun(p.style.color, p.style.dash, i, 1, *batch.slot(i))
-                    for i, p in enumerate(primitives) if not p.tube > 0]
-        halo = primitives[0].halo_of is not None
-        if len(runs) > 1 and not (halo or depth or tubes) and self.stroke_layers is not None \
-                and self.stroke_layers.suits(viewport):
-            self._draw_colours(runs, primitives, mvp, viewport, lambda extra, layers=0: (
-                self.pipeline.draw_run(batch, StrokeRun(runs[0].color, None, 0, len(primitives),
-                                                        0, batch.patches),
-                                       mvp=mvp, viewport=viewport, tolerance_px=tolerance,
-                                       uniforms={**uniforms, **extra}, stroke_layers=layers)))
-            return
-        pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
-        for run in runs:
-            def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
-                passed = {"min_coverage": m, **uniforms}
-                if composite_over is not None:
-                    passed["composite_over"] = composite_over
-                self.pipeline.draw_run(batch, run, mvp=mvp, viewport=viewport,
-                                       tolerance_px=tolerance, uniforms=passed)
-
-            def bounds(run: StrokeRun = run) -> tuple[int, int, int, int] | None:
-                # NB: halos are wider than their records say; they resolve the whole view.
-                if halo:
-                    return None
-                if not pixel_boxes:
-                    pixel_boxes.append(self._curve_pixel_boxes(primitives, mvp, viewport))
-                part = pixel_boxes[0][run.first_curve:run.first_curve + run.curves]
-                if np.isnan(part).any():
-                    return None
-                reach = max(0.5 * p.style.width
-                            for p in primitives[run.first_curve:run.first_curve + run.curves])
-                return _clip_box(part[:, :2].min(axis=0), part[:, 2:].max(axis=0), reach,
-                                 viewport)
-            stroke(run.color, draw, depth_test=depth, bounds=bounds)
-        self._over = None
-
-    def _draw_colours(self, runs: Sequence[StrokeRun], primitives: Sequence[CurvePrimitive],
-                      mvp: np.ndarray, viewport: tuple[int, int], draw_all: Any) -> None:
-        """Runs of a colour per curve (2D), all in one draw, ``draw_all(uniforms, layers)``,
-        each curve's colour its record's: in one pass over the background where their
-        pixels are apart (:func:`_disjoint_runs`), else through the stroke layers."""
-        if self._over is not None and _disjoint_runs(
-                runs, primitives, self._over, 1.5 + float(self.pipeline.aa_margin_px),
-                lambda: self._curve_pixel_boxes(primitives, mvp, viewport)):
-            self._stroke(runs[0].color, lambda m, composite_over=(0.0,) * 4: draw_all(
-                {"min_coverage": m, "composite_over": composite_over}), depth_test=False)
-        else:
-            self.stroke_layers.paint(runs, len(primitives), viewport, lambda extra: (
-                draw_all(extra, self.stroke_layers.layers)))
-        self._over = None
-
-    def _curve_pixel_boxes(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
-                           viewport: tuple[int, int]) -> np.ndarray:
-        """``(n, 4)``: per curve, the window pixels ``(x0, y0, x1, y1)`` of the box of its
-        Bezier points, which holds the curve and its tessellation; NaN where a corner is
-        behind the eye. The boxes in the scene are cached per curve object."""
-        held = self._bezier_boxes
-        if len(held) > 2 * len(primitives) + 64:
-            # Mostly curves no longer drawn (each edit, each scene rendered makes new
-            # curve objects, held here with all they cached): keep this frame's.
-            held = self._bezier_boxes = {id(p.curve): held[id(p.curve)] for p in primitives
-                                         if held.get(id(p.curve), (None,))[0] is p.curve}
-        boxes = []
-        for p in primitives:
-            box = held.get(id(p.curve))
-            if box is None or box[0] is not p.curve:
-                points = np.asarray(p.curve.to_bezier(), dtype=np.float64)
-                points = points.reshape(-1, points.shape[-1])
-                box = held[id(p.curve)] = (p.curve, points.min(axis=0), points.max(axis=0))
-            boxes.append(np.stack(box[1:]))
-        corners = _box_corners(np.concatenate(_same_dims(boxes)))
-        pixels, clip_w = project_to_pixels(corners, mvp, viewport)
-        pixels = pixels.reshape(len(primitives), -1, 2)
-        behind = ~((clip_w > 0) & np.isfinite(pixels).all(axis=-1).ravel()).reshape(
-            len(primitives), -1).all(axis=1)
-        result = np.c_[pixels.min(axis=1), pixels.max(axis=1)]
-        result[behind] = np.nan
-        return result
-
-    def _depth_only(self, color: Any, draw: Any, *, depth_test: bool = True,
-                    bounds: Any = None) -> None:
-        """The halos' one pass: depth where they cover half a pixel or more, no colour.
-
-        NB: drawn before the curves, a halo needs only its depth to cut the farther strokes
-        drawn after it: one pass instead of a stroke's three (coverage, resolve, depth).
-        """
-        ctx = self.ctx
-        ctx.enable(moderngl.BLEND)
-        ctx.blend_func = moderngl.ZERO, moderngl.ONE   # the colour buffer stays as it is
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        try:
-            draw(0.5)
-        finally:
-            ctx.disable(moderngl.DEPTH_TEST)
-            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-
-    def render_image(
-        self, scene: Any, size: Sequence[int] | None = None, *, samples: int | None = None,
-        document: Document | None = None,
-    ) -> Image.Image:
-        """Draw ``scene`` into a framebuffer of its own and read it back as an RGB image.
-
-        Parameters and defaults as :func:`render`; with ``document`` (the scene's, see
-        :meth:`draw`) the framebuffer is kept for the next image of the same size,
-        otherwise it is released after.
-
-        Examples
-        --------
-        >>> Renderer(ctx, curve_path="cpu").render_image(scene, (320, 240))  # doctest: +SKIP
-        """
-        width, height = (int(v) for v in (scene.size if size is None else size))
-        if width <= 0 or height <= 0:
-            raise ValueError(f"size: expected two positive pixel counts, got {size!r}")
-        if samples is None:
-            samples = 4 if scene.camera.mode == "3d" else 0
-        ctx = self.ctx
-        if samples > ctx.max_samples:
-            raise ValueError(
-                f"samples: the driver allows at most {ctx.max_samples}, got {samples}")
-        # NB: what GL has bound, not ctx.fbo: that may be a framebuffer released since.
-        previous = ctx.detect_framebuffer()
-        owned: list[Any] = []
-        kept = self._target if document is not None else None
-        if kept is not None and kept[0] != (width, height, samples):
-            self._release_target()
-            kept = None
-        try:
-            if kept is None:
-                target, resolved = self._make_target(owned, (width, height), samples)
-                if document is not None:
-                    self._target, owned = ((width, height, samples), target, resolved,
-                                           owned), []
-            else:
-                _, target, resolved, _ = kept
-            target.use()
-            self.draw(scene, (width, height), document=document,
-                      curves=None if document is None else document.curves())
-            if resolved is not None:
-                ctx.copy_framebuffer(resolved, target)
-                target = resolved
-            # NB: RGBA is the framebuffer's own layout: read as it is, about half the time
-            # of GL packing RGB; PIL keeps RGB pixels in 4 bytes anyway.
-            data = target.read(components=4)
-            check_gl_error(ctx, "after reading the image back")
-        finally:
-            # NB: rebind first: a deleted framebuffer left bound makes moderngl's next
-            # framebuffer creation (which restores the binding) fail with INVALID_OPERATION.
-            previous.use()
-            for obj in reversed(owned):
-                obj.release()
-        # NB: GL's rows run bottom-up: the raw decoder reads them so (orientation -1), one
-        # pass instead of a decode and a flip.
-        return Image.frombytes("RGB", (width, height), data, "raw", "RGBX", 0, -1)
-
-    def _make_target(self, owned: list[Any], size: tuple[int, int], samples: int
-                     ) -> tuple[Any, Any]:
-        """A framebuffer of ``size`` (colour and depth, ``samples``) and, when multisampled,
-        one to resolve it into; every GL object made is appended to ``owned``."""
-        ctx = self.ctx
-        color = ctx.renderbuffer(size, components=4, samples=samples)
-        owned.append(color)
-        depth = ctx.depth_renderbuffer(size, samples=samples)
-        owned.append(depth)
-        target = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-        owned.append(target)
-        resolved = None
-        if samples:
-            resolved_color = ctx.renderbuffer(size, components=4)
-            owned.append(resolved_color)
-            resolved = ctx.framebuffer(color_attachments=[resolved_color])
-            owned.append(resolved)
-        return target, resolved
-
-    def _release_target(self) -> None:
-        if self._target is not None:
-            for obj in reversed(self._target[3]):
-                obj.release()
-            self._target = None
 
     def release(self) -> None:
         """Free every GL object this renderer owns."""
