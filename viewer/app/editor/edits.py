@@ -320,12 +320,18 @@ class Edits:
                 self.scene.curves[index] = snapshot.state[0][index]
             return False
         if first:
-            self.history.commit(snapshot)
-            if gesture is not None:
-                gesture.committed = True
+            self._commit_once(snapshot, gesture)
         self.cache.set(index, curve, keys=[key])
         self.status = f"curve {index} key {key}: " + ", ".join(f"{v:.6g}" for v in position)
         return True
+
+    def _commit_once(self, snapshot: Any, gesture: Gesture | None) -> None:
+        """Record ``snapshot`` as this edit's undo step, unless ``gesture`` (one continuous
+        edit from a widget) already recorded its own: one undo step per gesture."""
+        if gesture is None or not gesture.committed:
+            self.history.commit(snapshot)
+            if gesture is not None:
+                gesture.committed = True
 
     # ---------------------------------------------- surfaces (the panel's Surface section)
 
@@ -393,10 +399,7 @@ class Edits:
                 setattr(spec, name, before)
                 self.status = f"refused: {why}"
                 return False
-        if gesture is None or not gesture.committed:
-            self.history.commit(snapshot)
-            if gesture is not None:
-                gesture.committed = True
+        self._commit_once(snapshot, gesture)
         self.cache.update()     # NB: the document finds the change (a new revision)
         self.view_changed = True
         return True
@@ -415,10 +418,7 @@ class Edits:
         snapshot = gesture.snapshot if gesture is not None else self.history.snapshot()
         if not surface_edit.move_net_point(self.scene, pick, position):
             return False
-        if gesture is None or not gesture.committed:
-            self.history.commit(snapshot)
-            if gesture is not None:
-                gesture.committed = True
+        self._commit_once(snapshot, gesture)
         self.cache.update()     # NB: the document finds the change (a new revision)
         self.view_changed = True
         self.status = (f"surface {pick.surface} point {list(pick.index)}: "
