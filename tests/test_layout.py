@@ -32,8 +32,6 @@ MAX_CLASS_LINES = 400
 #: with why it is still long. Names only, no lengths: other branches grow some of them in
 #: parallel. The test fails on a new one, and on a listed one that fits (take it off).
 LONG: dict[str, str] = {
-    "viewer/gl/renderer.py::_CurveDrawing._draw_curves": "84 lines: the curve batch's three paths "
-        "(tubes, one pass, stroke layers) in one place",
 }
 
 

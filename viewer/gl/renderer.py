@@ -79,32 +79,10 @@ class _CurveDrawing:
         if primitives[0].halo_of is not None and depth:
             stroke = self._depth_only
         if self.curve_path == "cpu":
-            # NB: tubes are the GPU path's; here they are their strokes.
-            for p in primitives:
-                samples = p.curve.sample(self.per_segment)
-                stroke(p.style.color, lambda m, composite_over=None, s=samples, st=p.style:
-                       self.lines.polyline(s, mvp=mvp, viewport_size=viewport, color=st.color,
-                                           width=st.width, dash=st.dash, min_coverage=m,
-                                           composite_over=composite_over), depth_test=depth)
+            self._draw_sampled_curves(primitives, mvp, viewport, depth, stroke)
             return
         batch = self.batch
-        # Halos share the curves' records (their own style is made on the GPU from them).
-        # NB: the halos' layer and the curves' hold the same curves and styles: the batch
-        # is synced once a frame for both.
-        held = self._held
-        if isinstance(changed, dict) and not changed and held is not None \
-                and held[0] is primitives[0] and held[1] == len(primitives):
-            pass    # a document's frame, nothing changed, the same layer: all in the batch
-        else:
-            styles = [p.halo_of or p.style for p in primitives]
-            synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
-            if synced != self._synced:
-                batch.sync([p.curve for p in primitives], styles,
-                           changed=_positions(primitives, changed))
-                self._synced = synced
-            # NB: the primitive itself is held, so that identity stays its own.
-            self._held = (primitives[0], len(primitives)) if isinstance(changed, dict) \
-                else None
+        self._sync_batch(primitives, changed)
         # NB: made with the others: steady GL objects.
         batch.vertex_array(self.tubes.program)
         self.pipeline.prepare(batch, self.stroke_layers.layers if self.stroke_layers else 0)
@@ -135,6 +113,47 @@ class _CurveDrawing:
                                        mvp=mvp, viewport=viewport, tolerance_px=tolerance,
                                        uniforms={**uniforms, **extra}, stroke_layers=layers)))
             return
+        self._draw_runs(runs, primitives, mvp, viewport, depth, stroke, tolerance, uniforms)
+
+    def _draw_sampled_curves(self, primitives: Sequence[CurvePrimitive], mvp: np.ndarray,
+                             viewport: tuple[int, int], depth: bool, stroke: Any) -> None:
+        """The CPU path: each curve sampled (``per_segment`` a segment) and drawn as a
+        polyline stroke. NB: tubes are the GPU path's; here they are their strokes."""
+        for p in primitives:
+            samples = p.curve.sample(self.per_segment)
+            stroke(p.style.color, lambda m, composite_over=None, s=samples, st=p.style:
+                   self.lines.polyline(s, mvp=mvp, viewport_size=viewport, color=st.color,
+                                       width=st.width, dash=st.dash, min_coverage=m,
+                                       composite_over=composite_over), depth_test=depth)
+
+    def _sync_batch(self, primitives: Sequence[CurvePrimitive],
+                    changed: Iterable[int] | None) -> None:
+        """Bring the batch to ``primitives``' curves and styles, writing only ``changed``.
+
+        Halos share the curves' records (their own style is made on the GPU from them).
+        NB: the halos' layer and the curves' hold the same curves and styles: the batch is
+        synced once a frame for both.
+        """
+        held = self._held
+        if isinstance(changed, dict) and not changed and held is not None \
+                and held[0] is primitives[0] and held[1] == len(primitives):
+            return    # a document's frame, nothing changed, the same layer: all in the batch
+        styles = [p.halo_of or p.style for p in primitives]
+        synced = (tuple(id(p.curve) for p in primitives), tuple(styles))
+        if synced != self._synced:
+            self.batch.sync([p.curve for p in primitives], styles,
+                            changed=_positions(primitives, changed))
+            self._synced = synced
+        # NB: the primitive itself is held, so that identity stays its own.
+        self._held = (primitives[0], len(primitives)) if isinstance(changed, dict) else None
+
+    def _draw_runs(self, runs: Sequence[StrokeRun], primitives: Sequence[CurvePrimitive],
+                   mvp: np.ndarray, viewport: tuple[int, int], depth: bool, stroke: Any,
+                   tolerance: float, uniforms: dict[str, Any]) -> None:
+        """The batch's stroke runs one at a time, each through ``stroke`` (the compositor, or
+        the halos' depth-only pass), resolved within its curves' pixel boxes."""
+        batch = self.batch
+        halo = primitives[0].halo_of is not None
         pixel_boxes: list[np.ndarray] = []    # made on the first resolve that needs them
         for run in runs:
             def draw(m: float, composite_over: Any = None, run: StrokeRun = run) -> None:
