@@ -87,6 +87,16 @@ def _geometry_scale(coeffs: np.ndarray) -> float:
     return segment_boxes(coeffs).scale
 
 
+def _changed_segments(previous: SegmentBoxes | LengthTable | None, coeffs: np.ndarray
+                      ) -> np.ndarray | None:
+    """The segments whose coefficients differ from ``previous.coeffs`` (a table made for
+    the curve before an edit), or None when there is no previous table of that shape and
+    everything is to be made afresh."""
+    if previous is None or previous.coeffs.shape != coeffs.shape:
+        return None
+    return np.flatnonzero((previous.coeffs != coeffs).reshape(len(coeffs), -1).any(axis=1))
+
+
 @dataclass(frozen=True)
 class SegmentBoxes:
     """Each segment's bounding box of its Bezier control points, and the curve's size.
@@ -145,8 +155,8 @@ def segment_boxes(coeffs: np.ndarray, previous: SegmentBoxes | None = None) -> S
     """
     c = _as_coeffs(coeffs)
     segments, dim = c.shape[0], c.shape[2]
-    if previous is not None and previous.coeffs.shape == c.shape:
-        changed = np.flatnonzero((previous.coeffs != c).reshape(segments, -1).any(axis=1))
+    changed = _changed_segments(previous, c)
+    if changed is not None:
         lo, hi = previous.lo.copy(), previous.hi.copy()
     else:
         changed = slice(None)
@@ -477,8 +487,8 @@ def length_table(coeffs: np.ndarray, previous: LengthTable | None = None) -> Len
     """
     c = _as_coeffs(coeffs)
     segments = c.shape[0]
-    if previous is not None and previous.coeffs.shape == c.shape:
-        segment = np.flatnonzero((previous.coeffs != c).reshape(segments, -1).any(axis=1))
+    segment = _changed_segments(previous, c)
+    if segment is not None:
         first = previous.first.copy()
         derivative = np.zeros((segments, 5))
         derivative[segment] = _squared_speed(c[segment])
