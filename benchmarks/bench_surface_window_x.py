@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import statistics
 import subprocess
 import sys
@@ -40,6 +39,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_window_x import Log, close_window, frame_counts, start_window, xdotool
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT.parent / "shared" / "data"
@@ -106,31 +106,9 @@ def pixel_of(scene, point) -> tuple[int, int]:
     return int(round((ndc[0] + 1) / 2 * SIZE[0])), int(round((1 - ndc[1]) / 2 * SIZE[1]))
 
 
-def xdotool(*args: str) -> str:
-    return subprocess.run(["xdotool", *args], capture_output=True, text=True, check=True,
-                          timeout=120).stdout
-
-
-def records(log: Path) -> list[dict]:
-    import json
-
-    if not log.exists():
-        return []
-    return [json.loads(line) for line in log.read_text().splitlines() if line.strip()]
-
-
-def _rate(log: Path, until) -> float:
-    """Frames per second from the log's frame counts while ``until()`` is False."""
-    count = len([r for r in records(log) if r["event"] == "stats"])
-    seen: list[tuple[float, int]] = []
-    while not until() or len(seen) < 2:
-        found = [r for r in records(log) if r["event"] == "stats"]
-        if len(found) > count:
-            count = len(found)
-            seen.append((time.monotonic(), found[-1]["frame"]))
-        if until() and seen and time.monotonic() - seen[-1][0] > 60:
-            break
-        time.sleep(0.02)
+def _rate(records: Log, done) -> float:
+    """Frames per second from the log's frame counts until ``done()``."""
+    seen = frame_counts(records, done)
     if len(seen) < 2:
         return float("nan")
     (t0, f0), (t1, f1) = seen[0], seen[-1]
@@ -141,20 +119,8 @@ def measure_window(scene, grab, root: Path, seconds: float) -> tuple[float, floa
     """``(frames/s dragging, frames/s idle playing)`` in the real window."""
     folder = Path(tempfile.mkdtemp())
     scene.save(folder / "scene.json")
-    log = folder / "window.log"
-    env = {**os.environ, "SPLINEVIEW_WINDOW_LOG": str(log), "PYTHONPATH": str(root)}
-    process = subprocess.Popen([sys.executable, "-m", "viewer.app.window", "scene.json"],
-                               cwd=folder, env=env, stderr=subprocess.PIPE, text=True)
+    process, window, log = start_window(folder, root, timeout=180)
     try:
-        deadline = time.monotonic() + 180
-        while not any(r["event"] == "ready" for r in records(log)):
-            if time.monotonic() > deadline or process.poll() is not None:
-                raise SystemExit(f"the window did not start: {process.stderr.read()}")
-            time.sleep(0.1)
-        window = xdotool("search", "--sync", "--onlyvisible", "--pid",
-                         str(process.pid)).split()[0]
-        xdotool("windowmove", window, "0", "0")
-        xdotool("windowfocus", "--sync", window)
         time.sleep(2.0)
         surface, index = grab
         x, y = pixel_of(scene, scene.surfaces[surface].net[index])
@@ -167,7 +133,7 @@ def measure_window(scene, grab, root: Path, seconds: float) -> tuple[float, floa
         words += ["mouseup", "1"]
         drag = subprocess.Popen(["xdotool", *words])
         dragging = _rate(log, lambda: drag.poll() is not None)
-        saved = [r for r in records(log) if r["event"] == "autosave"]
+        saved = [r for r in log() if r["event"] == "autosave"]
         xdotool("key", "--window", window, "space")
         began = time.monotonic()
         idle = _rate(log, lambda: time.monotonic() - began > seconds)
@@ -176,11 +142,7 @@ def measure_window(scene, grab, root: Path, seconds: float) -> tuple[float, floa
             print("  (no autosave seen: did the drag grab the point?)")
         return dragging, idle
     finally:
-        xdotool("key", "ctrl+q")
-        try:
-            process.wait(30)
-        except subprocess.TimeoutExpired:
-            process.kill()
+        close_window(process)
 
 
 def measure_offscreen(scene, grab, frames: int) -> dict[str, float]:

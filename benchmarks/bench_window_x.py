@@ -83,6 +83,55 @@ def xdotool(*args: str) -> str:
                           timeout=60).stdout
 
 
+def start_window(folder: Path, root: Path, timeout: float) -> tuple[subprocess.Popen, str, Log]:
+    """The window as users run it (``python -m viewer.app.window scene.json`` in ``folder``,
+    the code of ``root``, its debug log on), once it says it is ready, moved to the
+    screen's corner and focused: ``(process, X window id, its log)``."""
+    log = folder / "window.log"
+    records = Log(log)
+    env = {**os.environ, "SPLINEVIEW_WINDOW_LOG": str(log), "PYTHONPATH": str(root)}
+    process = subprocess.Popen([sys.executable, "-m", "viewer.app.window", "scene.json"],
+                               cwd=folder, env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + timeout
+    while not any(r["event"] == "ready" for r in records()):
+        if time.monotonic() > deadline or process.poll() is not None:
+            process.kill()
+            raise SystemExit(f"the window did not start: {process.stderr.read()}")
+        time.sleep(0.1)
+    window = xdotool("search", "--sync", "--onlyvisible", "--pid", str(process.pid)).split()[0]
+    xdotool("windowmove", window, "0", "0")
+    xdotool("windowfocus", "--sync", window)
+    return process, window, records
+
+
+def frame_counts(records: Log, done) -> list[tuple[float, int]]:
+    """``(time, frame number)`` of each frame count the window logs until ``done()``
+    (and at least two). NB: the log counts frames by 30: from the first count seen to the
+    last, which may come just after ``done()`` (the window drains its events first)."""
+    records()
+    count = len(records.stats)
+    seen: list[tuple[float, int]] = []
+    while not done() or len(seen) < 2:
+        records()
+        found = records.stats
+        if len(found) > count:
+            count = len(found)
+            seen.append((time.monotonic(), found[-1]["frame"]))
+        if done() and seen and time.monotonic() - seen[-1][0] > 60:
+            break
+        time.sleep(0.02)
+    return seen
+
+
+def close_window(process: subprocess.Popen) -> None:
+    """Quit the window (ctrl+q) and wait for it, or kill it."""
+    xdotool("key", "ctrl+q")
+    try:
+        process.wait(30)
+    except subprocess.TimeoutExpired:
+        process.kill()
+
+
 def split(found: list[dict], first: int, last: int) -> dict[str, float]:
     """Mean milliseconds of each phase over the window's frames ``first..last``."""
     frames = [r["ms"] for r in found if r["event"] == "frame" and first <= r["frame"] <= last]
@@ -105,21 +154,8 @@ def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
     pointer still), autosaves written, and the mean split of those frames."""
     folder = Path(tempfile.mkdtemp())
     (folder / "scene.json").write_text(json.dumps(data))
-    log = folder / "window.log"
-    records = Log(log)
-    env = {**os.environ, "SPLINEVIEW_WINDOW_LOG": str(log), "PYTHONPATH": str(root)}
-    process = subprocess.Popen([sys.executable, "-m", "viewer.app.window", "scene.json"],
-                               cwd=folder, env=env, stderr=subprocess.PIPE, text=True)
+    process, window, records = start_window(folder, root, timeout=120)
     try:
-        deadline = time.monotonic() + 120
-        while not any(r["event"] == "ready" for r in records()):
-            if time.monotonic() > deadline or process.poll() is not None:
-                raise SystemExit(f"the window did not start: {process.stderr.read()}")
-            time.sleep(0.1)
-        window = xdotool("search", "--sync", "--onlyvisible", "--pid",
-                         str(process.pid)).split()[0]
-        xdotool("windowmove", window, "0", "0")
-        xdotool("windowfocus", "--sync", window)
         time.sleep(1.0)
         xdotool("key", "--window", window, "space")        # the marker plays
         if key is None:
@@ -135,21 +171,8 @@ def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
                           str(max(x + int(40 * np.sin(step / 15)), 0)),
                           str(max(y + int(30 * np.cos(step / 11)), 0))]
             words += ["mouseup", "1"]
-        seen: list[tuple[float, int]] = []
         drag = subprocess.Popen(["xdotool", *words])
-        records()
-        count = len(records.stats)
-        # NB: the log counts frames by 30: from the first count seen during the drag to
-        # the last, which may come just after it (the window drains its events first).
-        while drag.poll() is None or len(seen) < 2:
-            records()
-            found = records.stats
-            if len(found) > count:
-                count = len(found)
-                seen.append((time.monotonic(), found[-1]["frame"]))
-            if drag.poll() is not None and seen and time.monotonic() - seen[-1][0] > 60:
-                break
-            time.sleep(0.02)
+        seen = frame_counts(records, lambda: drag.poll() is not None)
         found = records()
         saves = sum(r["event"] == "autosave" for r in found)
         if len(seen) < 2:
@@ -157,11 +180,7 @@ def measure(data: dict, key: tuple[int, int] | None, root: Path, seconds: float
         (t0, f0), (t1, f1) = seen[0], seen[-1]
         return (f1 - f0) / (t1 - t0), saves, split(found, f0, f1)
     finally:
-        xdotool("key", "ctrl+q")
-        try:
-            process.wait(30)
-        except subprocess.TimeoutExpired:
-            process.kill()
+        close_window(process)
 
 
 def main() -> None:
