@@ -18,7 +18,6 @@ from . import files
 from .files import AUTOSAVE_SECONDS, Prompt
 from .state import Shared
 
-
 __all__ = ["Recovery"]
 
 
